@@ -1,0 +1,36 @@
+# Quick start: `make demo` and `make test`. Both set up .venv from requirements.txt first.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.ddarm_idic-installed
+OUT ?= output/demo
+
+.PHONY: setup test demo bench lock clean
+
+setup: $(STAMP)
+
+# Rebuilt when the pins or the package metadata change (a stale venv is replaced).
+$(STAMP): requirements.txt setup.py setup.cfg package.xml
+	rm -rf $(VENV)
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade "pip>=24"
+	$(VENV)/bin/pip install --quiet -r requirements.txt
+	$(VENV)/bin/pip install --quiet --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -ra
+
+demo: $(STAMP)
+	$(VENV)/bin/scenario --out $(OUT)
+
+bench: $(STAMP)
+	$(PY) -m bench.run_all
+
+lock:
+	$(PYTHON) -m venv /tmp/ddarm_idic-lock && /tmp/ddarm_idic-lock/bin/pip install -q -r requirements.in \
+	  && (echo "# Pinned from requirements.in on Python 3.11 (make lock). Jazzy wheels only."; \
+	      /tmp/ddarm_idic-lock/bin/pip freeze --all | grep -vE '^(pip|-e )') > requirements.txt
+
+clean:
+	rm -rf $(VENV) build install log output .pytest_cache

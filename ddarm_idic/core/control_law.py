@@ -1,0 +1,119 @@
+"""Extended impedance control laws (section 4): the general law (eq. 23) and IDIC (eqs. 28-29).
+
+Errors follow the paper: e = x_d - x, e' = x_d' - x', e_N' = x_Nd' - x_N'.
+f is the contact force the end-effector exerts on the environment (eq. 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .decomposition import (
+    ExtendedTaskSpace,
+    extended_inertia,
+    extended_jacobian_inverse,
+)
+
+
+@dataclass
+class ImpedanceGains:
+    """alpha, B_d, K_d (eq. 20-21, values of eq. 30) and the null-motion gains of section 5."""
+
+    alpha: float = 0.8
+    Bd: np.ndarray = None
+    Kd: np.ndarray = None
+    beta_N: float = 20.0
+    kappa: float = 100.0
+
+    def __post_init__(self):
+        if self.Bd is None:
+            self.Bd = 60.0 * np.eye(2)
+        if self.Kd is None:
+            self.Kd = 900.0 * np.eye(2)
+        self.Bd = np.atleast_2d(np.asarray(self.Bd, dtype=float))
+        self.Kd = np.atleast_2d(np.asarray(self.Kd, dtype=float))
+
+
+@dataclass
+class TaskReference:
+    """x_d, x_d', x_d'' (m-vectors)."""
+
+    x: np.ndarray
+    dx: np.ndarray
+    ddx: np.ndarray
+
+
+@dataclass
+class Torques:
+    """tau = tau_P + tau_N + n (eq. 24)."""
+
+    tau: np.ndarray
+    tau_P: np.ndarray
+    tau_N: np.ndarray
+    n: np.ndarray
+
+
+def idic_torque(
+    ets: ExtendedTaskSpace,
+    x: np.ndarray,
+    reference: TaskReference,
+    dx_Nd: np.ndarray,
+    ddx_Nd: np.ndarray,
+    f: np.ndarray,
+    gains: ImpedanceGains,
+) -> Torques:
+    """Inertially decoupled impedance controller (W = H), eqs. (24), (28), (29).
+
+    tau_P = J^T {Lambda [x_d'' - h] + B_d e' + K_d e} + (1 - alpha) J^T f      (28)
+    tau_N = H V [x_Nd'' + beta_N e_N' - h_N]                                (29)
+    tau   = tau_P + tau_N + n                                               (24)
+
+    ``ets`` must come from :func:`decompose` with W = H (then ``ets.Lambda`` is
+    (J H^-1 J^T)^-1).  With B_N = beta_N Lambda_N this equals eq. (23).
+    """
+    e = reference.x - x
+    de = reference.dx - ets.dx
+    de_N = dx_Nd - ets.dx_N
+    f_P = (
+        ets.Lambda @ (reference.ddx - ets.h)
+        + gains.Bd @ de
+        + gains.Kd @ e
+        + (1.0 - gains.alpha) * f
+    )
+    tau_P = ets.J.T @ f_P
+    tau_N = ets.H @ (ets.V @ (ddx_Nd + gains.beta_N * de_N - ets.h_N))
+    return Torques(tau=tau_P + tau_N + ets.n, tau_P=tau_P, tau_N=tau_N, n=ets.n)
+
+
+def extended_impedance_torque(
+    ets: ExtendedTaskSpace,
+    x: np.ndarray,
+    reference: TaskReference,
+    dx_Nd: np.ndarray,
+    ddx_Nd: np.ndarray,
+    f: np.ndarray,
+    gains: ImpedanceGains,
+) -> Torques:
+    """General extended impedance law for any metric W, eq. (23) with M_Ed = Lambda_E.
+
+    f_Ec = Lambda_E (x_Ed'' - h_E) + B_Ed e_E' + K_Ed e + (1 - alpha) f_E + J_E^-T n,
+    B_Ed = diag(B_d, beta_N Lambda_N), K_Ed = [K_d; 0], f_E = [f; 0] (eqs. 19, 21),
+    tau = J_E^T f_Ec (eq. 14).  tau_P is the task row block mapped by J^T,
+    tau_N the null block mapped by J_N^T.
+    """
+    m = ets.J.shape[0]
+    J_E_inv = extended_jacobian_inverse(ets.J_W_pinv, ets.V)
+    Lambda_E = extended_inertia(J_E_inv, ets.H)
+    e = reference.x - x
+    de = reference.dx - ets.dx
+    de_N = dx_Nd - ets.dx_N
+    ddx_Ed = np.concatenate((reference.ddx, ddx_Nd))
+    h_E = np.concatenate((ets.h, ets.h_N))
+    inertial = Lambda_E @ (ddx_Ed - h_E)
+    f_c = inertial[:m] + gains.Bd @ de + gains.Kd @ e + (1.0 - gains.alpha) * f
+    f_N = inertial[m:] + gains.beta_N * (ets.Lambda_N @ de_N)
+    tau_P = ets.J.T @ f_c
+    tau_N = ets.J_N.T @ f_N
+    return Torques(tau=tau_P + tau_N + ets.n, tau_P=tau_P, tau_N=tau_N, n=ets.n)

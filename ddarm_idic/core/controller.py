@@ -1,0 +1,101 @@
+"""One control tick: state in, torque out (decomposition + null reference + control law).
+
+This is the piece the ROS controller node and the ROS-free scenario runner share.
+It keeps one piece of state between ticks: the previous null-space basis V, so
+that V is transported continuously along the motion (see
+:func:`ddarm_idic.core.decomposition.null_space_basis`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .control_law import ImpedanceGains, TaskReference, extended_impedance_torque, idic_torque
+from .decomposition import decompose
+from .kinematics import jacobian_partial_derivatives
+from .manipulability import (
+    manipulability,
+    manipulability_gradient_from,
+    null_acceleration_reference,
+    null_velocity_reference_from,
+)
+from .model import ArmModel
+from .terms import robot_terms
+
+WEIGHTINGS = ("inertia", "identity")
+
+
+@dataclass
+class ControlOutput:
+    """What one tick computed; ``tau`` is clipped to the torque limits."""
+
+    tau: np.ndarray
+    tau_unclipped: np.ndarray
+    x: np.ndarray
+    dx: np.ndarray
+    e: np.ndarray
+    de: np.ndarray
+    dx_N: np.ndarray
+    dx_Nd: np.ndarray
+    manipulability: float
+    f: np.ndarray
+
+
+class IdicController:
+    """Extended impedance controller; ``weighting='inertia'`` (W = H) is IDIC (eqs. 28-29)."""
+
+    def __init__(
+        self,
+        arm: ArmModel,
+        gains: ImpedanceGains | None = None,
+        weighting: str = "inertia",
+        torque_limits: np.ndarray | None = None,
+    ):
+        if weighting not in WEIGHTINGS:
+            raise ValueError(f"weighting must be one of {WEIGHTINGS}, got '{weighting}'")
+        self.arm = arm
+        self.gains = gains or ImpedanceGains()
+        self.weighting = weighting
+        self.torque_limits = (
+            np.asarray(torque_limits, dtype=float) if torque_limits is not None else arm.effort_limits
+        )
+        self._identity = np.eye(arm.n)
+        self._zero = np.zeros((arm.n, arm.n))
+        self.previous_V = None
+
+    def reset(self):
+        """Forget the transported null basis (next tick starts from the default orientation)."""
+        self.previous_V = None
+
+    def compute(
+        self, q: np.ndarray, dq: np.ndarray, f: np.ndarray, reference: TaskReference
+    ) -> ControlOutput:
+        """Torque for state (q, q'), measured contact force f (base frame, task axes)."""
+        arm, gains = self.arm, self.gains
+        terms = robot_terms(arm, q, dq)
+        if self.weighting == "inertia":
+            W, dW = terms.H, terms.dH
+        else:
+            W, dW = self._identity, self._zero
+        ets = decompose(terms, W, dW, self.previous_V)
+        grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
+        dx_Nd = null_velocity_reference_from(ets.Lambda_N, ets.V, grad_m, gains.kappa)
+        ddx_Nd = null_acceleration_reference(arm, q, dq, ets.V, gains.kappa)
+        law = idic_torque if self.weighting == "inertia" else extended_impedance_torque
+        torques = law(ets, terms.x, reference, dx_Nd, ddx_Nd, f, gains)
+        self.previous_V = ets.V
+        tau = np.clip(torques.tau, -self.torque_limits, self.torque_limits)
+        return ControlOutput(
+            tau=tau,
+            tau_unclipped=torques.tau,
+            x=terms.x,
+            dx=terms.dx,
+            e=reference.x - terms.x,
+            de=reference.dx - terms.dx,
+            dx_N=ets.dx_N,
+            dx_Nd=dx_Nd,
+            manipulability=manipulability(terms.J),
+            f=f,
+        )

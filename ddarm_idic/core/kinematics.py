@@ -1,0 +1,56 @@
+"""Task-space kinematics (eqs. 1-2): x = k(q), J(q), h = J'(q, q') q'.
+
+The task coordinates are the ``task_axes`` components of the end-effector frame
+origin, expressed in the base (world) frame.  Jacobians are Pinocchio frame
+Jacobians in LOCAL_WORLD_ALIGNED, whose linear rows are exactly d x / d q.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .model import ArmModel
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def end_effector_position(arm: ArmModel, q: np.ndarray) -> np.ndarray:
+    """x = k(q) (eq. 1): the m task coordinates of the end-effector."""
+    pin.forwardKinematics(arm.model, arm.data, q)
+    pin.updateFramePlacement(arm.model, arm.data, arm.ee_frame_id)
+    return arm.data.oMf[arm.ee_frame_id].translation[arm.task_axes].copy()
+
+
+def jacobian(arm: ArmModel, q: np.ndarray) -> np.ndarray:
+    """J(q) = dk/dq (eq. 1), m x n."""
+    J6 = pin.computeFrameJacobian(arm.model, arm.data, q, arm.ee_frame_id, LWA)
+    return J6[arm.task_axes, :].copy()
+
+
+def jacobian_time_derivative(arm: ArmModel, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """J'(q, q') = dJ/dt along the velocity q', m x n."""
+    pin.computeJointJacobiansTimeVariation(arm.model, arm.data, q, dq)
+    dJ6 = pin.getFrameJacobianTimeVariation(arm.model, arm.data, arm.ee_frame_id, LWA)
+    return dJ6[arm.task_axes, :].copy()
+
+
+def task_drift(arm: ArmModel, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """h(q, q') = J'(q, q') q' (eq. 2): the task acceleration at zero joint acceleration."""
+    return jacobian_time_derivative(arm, q, dq) @ dq
+
+
+def jacobian_partial_derivatives(arm: ArmModel, q: np.ndarray) -> np.ndarray:
+    """dJ/dq_i for every joint i, as an (n, m, n) array.
+
+    J' is linear in q' (J' = sum_i dJ/dq_i q'_i), so the time variation of J along
+    the unit velocity e_i is dJ/dq_i.
+    """
+    n = arm.n
+    out = np.empty((n, arm.m, n))
+    unit = np.zeros(n)
+    for i in range(n):
+        unit[:] = 0.0
+        unit[i] = 1.0
+        out[i] = jacobian_time_derivative(arm, q, unit)
+    return out

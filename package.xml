@@ -1,0 +1,38 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>ddarm_idic</name>
+  <version>0.1.0</version>
+  <description>
+    Inertially decoupled impedance control (IDIC) of kinematically redundant arms:
+    weighted joint-space decomposition with Pinocchio, a 25 kHz simulator of a 3-link
+    planar arm against a stiff wall, the IDIC controller at 250 Hz, the paper's circle
+    trajectory, bag recording with rosbags and Fig. 3-style analysis.
+  </description>
+  <maintainer email="maintainers@ddarm-idic.invalid">ddarm_idic maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
+  <!-- rosbags is not packaged for Debian/Ubuntu; this is its pip rosdep key -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
