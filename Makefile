@@ -28,9 +28,9 @@ bench: $(STAMP)
 	$(PY) -m bench.run_all
 
 lock:
-	$(PYTHON) -m venv /tmp/ddarm_idic-lock && /tmp/ddarm_idic-lock/bin/pip install -q -r requirements.in \
-	  && (echo "# Pinned from requirements.in on Python 3.11 (make lock). Jazzy wheels only."; \
-	      /tmp/ddarm_idic-lock/bin/pip freeze --all | grep -vE '^(pip|-e )') > requirements.txt
+	rm -rf /tmp/ddarm_idic-lock && $(PYTHON) -m venv /tmp/ddarm_idic-lock
+	/tmp/ddarm_idic-lock/bin/pip install -q -r requirements.in
+	/tmp/ddarm_idic-lock/bin/pip freeze --all | $(PYTHON) scripts/pin_requirements.py > requirements.txt
 
 clean:
 	rm -rf $(VENV) build install log output .pytest_cache
