@@ -1,0 +1,110 @@
+"""Shared fixtures for tests that start ROS 2 nodes as subprocesses.
+
+Every test that starts nodes gets its own ROS_DOMAIN_ID (``ros_env``), so that
+runs never see each other's topics, and discovery stays on this host.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = REPO / "config" / "ddarm_idic.yaml"
+BIN = Path(sys.executable).parent
+
+# Domain ids 1..232 are valid for Fast DDS; spread runs by pid, then one per test.
+_domain_counter = itertools.count()
+
+
+def _next_domain_id() -> int:
+    return 1 + (os.getpid() * 7 + next(_domain_counter)) % 232
+
+
+@pytest.fixture
+def ros_env():
+    """Environment for node subprocesses: a fresh ROS_DOMAIN_ID, localhost-only discovery."""
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(_next_domain_id())
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["PYTHONUNBUFFERED"] = "1"
+    env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    return env
+
+
+def executable(name: str) -> str:
+    """Path of a console script of this package in the running venv."""
+    path = BIN / name
+    if not path.exists():
+        raise FileNotFoundError(f"console script '{name}' is not installed in {BIN}")
+    return str(path)
+
+
+class NodeProcesses:
+    """Starts node executables and makes sure none outlives the test."""
+
+    def __init__(self, env, tmp_path):
+        self.env = env
+        self.tmp_path = tmp_path
+        self.procs = []
+
+    def start(self, name, *ros_args, params_file=CONFIG, args=(), log_name=None):
+        cmd = [executable(name), *args, "--ros-args"]
+        if params_file is not None:
+            cmd += ["--params-file", str(params_file)]
+        cmd += list(ros_args)
+        log_path = self.tmp_path / f"{log_name or name}.log"
+        log = open(log_path, "w")
+        proc = subprocess.Popen(
+            cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+        )
+        proc.log_path = log_path
+        self.procs.append(proc)
+        return proc
+
+    @staticmethod
+    def log_text(proc) -> str:
+        return Path(proc.log_path).read_text(errors="replace")
+
+    def stop(self, proc, sig=signal.SIGINT, timeout=10.0):
+        if proc.poll() is None:
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                pass
+            try:
+                proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+        return proc.returncode
+
+    def stop_all(self):
+        for proc in reversed(self.procs):
+            self.stop(proc)
+
+
+@pytest.fixture
+def nodes(ros_env, tmp_path):
+    """Start node subprocesses on the test's own domain; all are stopped afterwards."""
+    procs = NodeProcesses(ros_env, tmp_path)
+    yield procs
+    procs.stop_all()
+
+
+def wait_until(predicate, timeout, interval=0.05):
+    """Poll ``predicate`` until it returns truthy or ``timeout`` seconds pass."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(interval)
+    return predicate()
