@@ -70,9 +70,18 @@ class IdicController:
         self.previous_V = None
 
     def compute(
-        self, q: np.ndarray, dq: np.ndarray, f: np.ndarray, reference: TaskReference
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        f: np.ndarray,
+        reference: TaskReference,
+        secondary_task: bool = True,
     ) -> ControlOutput:
-        """Torque for state (q, q'), measured contact force f (base frame, task axes)."""
+        """Torque for state (q, q'), measured contact force f (base frame, task axes).
+
+        With ``secondary_task=False`` the null reference is x_Nd' = x_Nd'' = 0: the
+        null motion is only damped (B_N = beta_N Lambda_N), as when holding a pose.
+        """
         arm, gains = self.arm, self.gains
         terms = robot_terms(arm, q, dq)
         if self.weighting == "inertia":
@@ -80,9 +89,12 @@ class IdicController:
         else:
             W, dW = self._identity, self._zero
         ets = decompose(terms, W, dW, self.previous_V)
-        grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
-        dx_Nd = null_velocity_reference_from(ets.Lambda_N, ets.V, grad_m, gains.kappa)
-        ddx_Nd = null_acceleration_reference(arm, q, dq, ets.V, gains.kappa)
+        if secondary_task:
+            grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
+            dx_Nd = null_velocity_reference_from(ets.Lambda_N, ets.V, grad_m, gains.kappa)
+            ddx_Nd = null_acceleration_reference(arm, q, dq, ets.V, gains.kappa)
+        else:
+            dx_Nd = ddx_Nd = np.zeros(arm.r)
         law = idic_torque if self.weighting == "inertia" else extended_impedance_torque
         torques = law(ets, terms.x, reference, dx_Nd, ddx_Nd, f, gains)
         self.previous_V = ets.V

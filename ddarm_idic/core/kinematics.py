@@ -54,3 +54,18 @@ def jacobian_partial_derivatives(arm: ArmModel, q: np.ndarray) -> np.ndarray:
         unit[i] = 1.0
         out[i] = jacobian_time_derivative(arm, q, unit)
     return out
+
+
+def frame_rotation(arm: ArmModel, q: np.ndarray, frame_id: int) -> np.ndarray:
+    """Rotation (3 x 3) of frame ``frame_id`` in the world (base) frame at q."""
+    pin.forwardKinematics(arm.model, arm.data, q)
+    pin.updateFramePlacement(arm.model, arm.data, frame_id)
+    return arm.data.oMf[frame_id].rotation.copy()
+
+
+def force_in_task_axes(arm: ArmModel, q: np.ndarray, frame_id: int, force: np.ndarray) -> np.ndarray:
+    """A force measured in frame ``frame_id`` (3-vector), as the m task components in the base frame.
+
+    f_base = R_base_frame(q) f_frame; the task rows of it are what eq. (28) uses as f.
+    """
+    return (frame_rotation(arm, q, frame_id) @ np.asarray(force, dtype=float))[arm.task_axes]

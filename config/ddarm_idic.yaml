@@ -1,0 +1,56 @@
+# Parameters of the ddarm_idic nodes: the paper scenario (section 5) in lockstep sim time.
+# Every value here is also the node's declared default; see README "Nodes and interfaces".
+simulator:
+  ros__parameters:
+    use_sim_time: false            # the simulator is the clock source (/clock)
+    urdf_path: ""                  # empty: the package's config/ddarm2.urdf
+    ee_frame: ee_link
+    task_axes: [x, y]
+    gravity: [0.0, 0.0, -9.81]
+    joints: [joint1, joint2, joint3]   # order of /effort_controller/commands data
+    integration_rate: 25000.0      # Hz, 40 us steps
+    control_rate: 250.0            # Hz, lockstep tick and /clock rate
+    integrator: semi_implicit_euler
+    mode: lockstep                 # lockstep | realtime
+    lockstep_timeout: 1.0          # s of wall time without a command before on_lockstep_timeout
+    on_lockstep_timeout: wait      # wait (sim time frozen, tick re-published) | zero_torque
+    duration: 0.0                  # s of sim time after which the node exits; 0 runs forever
+    initial_ee_position: [0.2, 0.0]
+    initial_joint_positions: []    # empty: manipulability optimum at initial_ee_position
+    wall_enabled: true
+    wall_position: 0.65
+    wall_stiffness: 200000.0
+    wrench_frame: ee_link          # frame the /ft_sensor/wrench is expressed in
+
+idic_controller:
+  ros__parameters:
+    use_sim_time: true
+    urdf_path: ""
+    ee_frame: ee_link
+    task_axes: [x, y]
+    gravity: [0.0, 0.0, -9.81]
+    joints: [joint1, joint2, joint3]
+    base_frame: base_link
+    mode: lockstep                 # lockstep (one tick per state tick) | timer (real arms)
+    control_rate: 250.0
+    alpha: 0.8                     # eq. 30
+    Bd: [60.0, 0.0, 0.0, 60.0]     # m x m, row-major (eq. 30)
+    Kd: [900.0, 0.0, 0.0, 900.0]   # m x m, row-major (eq. 30)
+    beta_N: 20.0                   # section 5
+    kappa: 100.0                   # section 5
+    weighting: inertia             # inertia (W = H: IDIC) | identity
+    torque_limits: [200.0, 100.0, 40.0]
+    state_timeout: 0.1             # s of wall time without a JointState: safe command
+    use_force_feedback: true
+
+trajectory:
+  ros__parameters:
+    use_sim_time: true
+    frame_id: base_link
+    center: [0.45, 0.0]
+    radius: 0.25
+    duration: 6.0
+    start_angle: 3.141592653589793
+    clockwise: false
+    start_delay: 0.5               # s from (re)start to the path's start time
+    sample_rate: 250.0             # Hz of the points in /idic/reference
