@@ -21,6 +21,7 @@ from .manipulability import (
     null_acceleration_reference,
     null_velocity_reference_from,
 )
+from .idic_terms import IdicTerms
 from .model import ArmModel
 from .terms import robot_terms
 
@@ -64,6 +65,7 @@ class IdicController:
         self._identity = np.eye(arm.n)
         self._zero = np.zeros((arm.n, arm.n))
         self.previous_V = None
+        self._idic_terms = IdicTerms(arm)
 
     def reset(self):
         """Forget the transported null basis (next tick starts from the default orientation)."""
@@ -83,31 +85,34 @@ class IdicController:
         null motion is only damped (B_N = beta_N Lambda_N), as when holding a pose.
         """
         arm, gains = self.arm, self.gains
-        terms = robot_terms(arm, q, dq)
         if self.weighting == "inertia":
-            W, dW = terms.H, terms.dH
+            # W = H: the tuned path (same mathematics as decompose + manipulability, tested equal)
+            ets, x, m_value, dx_Nd, ddx_Nd = self._idic_terms.compute(
+                q, dq, self.previous_V, gains.kappa, secondary_task
+            )
+            torques = idic_torque(ets, x, reference, dx_Nd, ddx_Nd, f, gains)
         else:
-            W, dW = self._identity, self._zero
-        ets = decompose(terms, W, dW, self.previous_V)
-        if secondary_task:
-            grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
-            dx_Nd = null_velocity_reference_from(ets.Lambda_N, ets.V, grad_m, gains.kappa)
-            ddx_Nd = null_acceleration_reference(arm, q, dq, ets.V, gains.kappa)
-        else:
-            dx_Nd = ddx_Nd = np.zeros(arm.r)
-        law = idic_torque if self.weighting == "inertia" else extended_impedance_torque
-        torques = law(ets, terms.x, reference, dx_Nd, ddx_Nd, f, gains)
+            terms = robot_terms(arm, q, dq)
+            x, m_value = terms.x, manipulability(terms.J)
+            ets = decompose(terms, self._identity, self._zero, self.previous_V)
+            if secondary_task:
+                grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
+                dx_Nd = null_velocity_reference_from(ets.Lambda_N, ets.V, grad_m, gains.kappa)
+                ddx_Nd = null_acceleration_reference(arm, q, dq, ets.V, gains.kappa)
+            else:
+                dx_Nd = ddx_Nd = np.zeros(arm.r)
+            torques = extended_impedance_torque(ets, x, reference, dx_Nd, ddx_Nd, f, gains)
         self.previous_V = ets.V
         tau = np.clip(torques.tau, -self.torque_limits, self.torque_limits)
         return ControlOutput(
             tau=tau,
             tau_unclipped=torques.tau,
-            x=terms.x,
-            dx=terms.dx,
-            e=reference.x - terms.x,
-            de=reference.dx - terms.dx,
+            x=x,
+            dx=ets.dx,
+            e=reference.x - x,
+            de=reference.dx - ets.dx,
             dx_N=ets.dx_N,
             dx_Nd=dx_Nd,
-            manipulability=manipulability(terms.J),
+            manipulability=m_value,
             f=f,
         )
