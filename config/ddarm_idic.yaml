@@ -5,7 +5,7 @@ simulator:
     use_sim_time: false            # the simulator is the clock source (/clock)
     urdf_path: ""                  # empty: the package's config/ddarm2.urdf
     ee_frame: ee_link
-    task_axes: [x, y]
+    task_axes: ["x", "y"]        # quoted: YAML 1.1 reads a bare y as a bool
     gravity: [0.0, 0.0, -9.81]
     joints: [joint1, joint2, joint3]   # order of /effort_controller/commands data
     integration_rate: 25000.0      # Hz, 40 us steps
@@ -27,7 +27,7 @@ idic_controller:
     use_sim_time: true
     urdf_path: ""
     ee_frame: ee_link
-    task_axes: [x, y]
+    task_axes: ["x", "y"]        # quoted: YAML 1.1 reads a bare y as a bool
     gravity: [0.0, 0.0, -9.81]
     joints: [joint1, joint2, joint3]
     base_frame: base_link
