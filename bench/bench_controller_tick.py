@@ -1,0 +1,74 @@
+"""Benchmark 1: the controller tick without DDS, over the paper scenario's states.
+
+State in -> torque out with the full IDIC computation (decomposition, h_N, x_Nd',
+x_Nd'', limits and finiteness checks), timed per tick; repeated over the whole
+list of states several times.  Reports median and p99 per repetition.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from bench.common import summary, write_result
+from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.controller import IdicController
+from ddarm_idic.core.model import load_arm_model
+from ddarm_idic.core.scenario import ScenarioConfig, run_scenario
+
+
+def scenario_states(arm):
+    """(q, q', f, x_d, x_d', x_d'') at every control tick of the paper scenario."""
+    config = ScenarioConfig()
+    result = run_scenario(arm, config)
+    states = []
+    for k, t in enumerate(result.t):
+        x_d, dx_d, ddx_d = config.path.sample(t)
+        states.append((result.q[k], result.dq[k], result.f[k], TaskReference(x_d, dx_d, ddx_d)))
+    return states
+
+
+def time_ticks(controller, states):
+    controller.reset()
+    durations = np.empty(len(states))
+    clock = time.perf_counter_ns
+    for i, (q, dq, f, reference) in enumerate(states):
+        start = clock()
+        out = controller.compute(q, dq, f, reference)
+        if not np.all(np.isfinite(out.tau)):  # the safety check a node does on every tick
+            raise RuntimeError("non-finite torque")
+        durations[i] = clock() - start
+    return durations / 1e3  # us
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repetitions", type=int, default=5)
+    args = parser.parse_args(argv)
+    arm = load_arm_model()
+    states = scenario_states(arm)
+    controller = IdicController(arm)
+    time_ticks(controller, states[:50])  # warm-up
+    medians, p99s = [], []
+    for _ in range(args.repetitions):
+        durations = time_ticks(controller, states)
+        medians.append(np.median(durations))
+        p99s.append(np.percentile(durations, 99))
+    payload = {
+        "ticks_per_repetition": len(states),
+        "tick_median_us": summary(medians),
+        "tick_p99_us": summary(p99s),
+        "targets": {"tick_median_us": 50, "tick_p99_us": 150},
+    }
+    path = write_result("controller_tick", payload)
+    print(
+        f"controller tick: median {payload['tick_median_us']['median']:.1f} us, "
+        f"p99 {payload['tick_p99_us']['median']:.1f} us (medians of {args.repetitions} runs) -> {path}"
+    )
+    return payload
+
+
+if __name__ == "__main__":
+    main()
