@@ -1,0 +1,40 @@
+"""grad m(q) of m = sqrt(det(J J^T)) against central finite differences of m(J(q)).
+
+The finite difference rebuilds J at q +- eps e_i and evaluates the determinant
+in the test, so neither dJ/dq nor the trace formula of the core is used.
+"""
+
+import numpy as np
+import pytest
+
+from ddarm_idic.core.kinematics import jacobian
+from ddarm_idic.core.manipulability import manipulability, manipulability_gradient
+from ddarm_idic.core.model import load_arm_model
+
+ARM = load_arm_model()
+EPS = 1e-6
+
+
+def random_configurations(count, seed, min_sigma=0.05):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        q = rng.uniform(-np.pi, np.pi, ARM.n)
+        if np.linalg.svd(jacobian(ARM, q), compute_uv=False)[-1] > min_sigma:
+            out.append(q)
+    return out
+
+
+def m_of(q):
+    J = jacobian(ARM, q)
+    return np.sqrt(np.linalg.det(J @ J.T))
+
+
+@pytest.mark.parametrize("q", random_configurations(12, seed=51))
+def test_manipulability_gradient_matches_finite_difference(q):
+    assert manipulability(jacobian(ARM, q)) == pytest.approx(m_of(q), rel=1e-12)
+    fd = np.array([(m_of(q + EPS * e) - m_of(q - EPS * e)) / (2 * EPS) for e in np.eye(ARM.n)])
+    grad = manipulability_gradient(ARM, q)
+    np.testing.assert_allclose(grad, fd, rtol=0, atol=1e-7 * max(np.abs(fd).max(), 1e-3))
+    # m does not depend on the base joint (rotating the whole arm changes nothing)
+    assert abs(grad[0]) < 1e-10

@@ -1,0 +1,88 @@
+"""n(q, q') (eq. 3) for the planar arm against Lagrange's equations derived in the test.
+
+Coriolis/centrifugal torques from the Christoffel symbols of the closed-form
+mass matrix, c_i = sum_jk 1/2 (dH_ij/dq_k + dH_ik/dq_j - dH_jk/dq_i) q'_j q'_k,
+with dH/dq by central differences of the closed form.  Gravity: the default
+model has gravity along -z, normal to the plane of motion, so it contributes
+nothing; with gravity in the plane (-y) it adds dU/dq from U = g sum_k m_k y_k.
+"""
+
+import numpy as np
+import pytest
+
+from ddarm_idic.core.dynamics import nonlinear_torque
+from ddarm_idic.core.model import load_arm_model
+from ddarm_idic.core.terms import robot_terms
+
+L = (0.40, 0.30, 0.20)
+M = (12.0, 7.5, 3.0)
+G = 9.81
+ARM = load_arm_model()
+ARM_GRAVITY_IN_PLANE = load_arm_model(gravity=(0.0, -G, 0.0))
+
+
+def closed_form_mass_matrix(q):
+    l1, l2, _ = L
+    m1, m2, m3 = M
+    c1, c2, c3 = (length / 2 for length in L)
+    I1, I2, I3 = (mass * length**2 / 12 for mass, length in zip(M, L))
+    cos2, cos3, cos23 = np.cos(q[1]), np.cos(q[2]), np.cos(q[1] + q[2])
+    H11 = (I1 + I2 + I3 + m1 * c1**2 + m2 * (l1**2 + c2**2 + 2 * l1 * c2 * cos2)
+           + m3 * (l1**2 + l2**2 + c3**2 + 2 * l1 * l2 * cos2 + 2 * l1 * c3 * cos23 + 2 * l2 * c3 * cos3))
+    H12 = (I2 + I3 + m2 * (c2**2 + l1 * c2 * cos2)
+           + m3 * (l2**2 + c3**2 + l1 * l2 * cos2 + l1 * c3 * cos23 + 2 * l2 * c3 * cos3))
+    H13 = I3 + m3 * (c3**2 + l1 * c3 * cos23 + l2 * c3 * cos3)
+    H22 = I2 + I3 + m2 * c2**2 + m3 * (l2**2 + c3**2 + 2 * l2 * c3 * cos3)
+    H23 = I3 + m3 * (c3**2 + l2 * c3 * cos3)
+    H33 = I3 + m3 * c3**2
+    return np.array([[H11, H12, H13], [H12, H22, H23], [H13, H23, H33]])
+
+
+def coriolis_torque(q, dq, eps=1e-6):
+    dH = np.empty((3, 3, 3))  # dH[k] = dH/dq_k
+    for k in range(3):
+        step = np.zeros(3)
+        step[k] = eps
+        dH[k] = (closed_form_mass_matrix(q + step) - closed_form_mass_matrix(q - step)) / (2 * eps)
+    c = np.zeros(3)
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                christoffel = 0.5 * (dH[k][i, j] + dH[j][i, k] - dH[i][j, k])
+                c[i] += christoffel * dq[j] * dq[k]
+    return c
+
+
+def gravity_torque(q):
+    """dU/dq_i for U = G sum_k m_k y_k, y_k the height (along +y) of the centre of link k."""
+    phi = np.cumsum(q)
+    g = np.zeros(3)
+    for k in range(3):
+        for i in range(k + 1):
+            # d y_k / d q_i = sum_{i <= j < k} l_j cos(phi_j) + c_k cos(phi_k)
+            dy = sum(L[j] * np.cos(phi[j]) for j in range(i, k)) + 0.5 * L[k] * np.cos(phi[k])
+            g[i] += G * M[k] * dy
+    return g
+
+
+RNG = np.random.default_rng(43)
+STATES = [(RNG.uniform(-np.pi, np.pi, 3), RNG.normal(scale=2.0, size=3)) for _ in range(10)]
+
+
+@pytest.mark.parametrize("q, dq", STATES)
+def test_nonlinear_torque_equals_christoffel_coriolis_without_in_plane_gravity(q, dq):
+    expected = coriolis_torque(q, dq)
+    scale = np.abs(expected).max()
+    assert scale > 1e-2
+    np.testing.assert_allclose(nonlinear_torque(ARM, q, dq), expected, rtol=0, atol=1e-7 * scale)
+    np.testing.assert_allclose(robot_terms(ARM, q, dq).n, expected, rtol=0, atol=1e-7 * scale)
+    # at rest nothing acts in the plane: gravity along -z does no work
+    assert np.abs(nonlinear_torque(ARM, q, np.zeros(3))).max() < 1e-9
+
+
+@pytest.mark.parametrize("q, dq", STATES)
+def test_in_plane_gravity_adds_potential_gradient(q, dq):
+    expected = coriolis_torque(q, dq) + gravity_torque(q)
+    np.testing.assert_allclose(
+        nonlinear_torque(ARM_GRAVITY_IN_PLANE, q, dq), expected, rtol=0, atol=1e-7 * np.abs(expected).max()
+    )
