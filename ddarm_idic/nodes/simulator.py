@@ -1,0 +1,539 @@
+"""`simulator`: the paper's arm against the wall, integrated at 25 kHz, as a ROS 2 node.
+
+Pinocchio forward dynamics through :class:`ddarm_idic.core.simulation.ArmSimulator`
+(40 us steps, the wall contact of :class:`ddarm_idic.core.contact.Wall`, URDF effort
+limits), torque zero-order-held between commands.  Topics and the lockstep protocol
+are those of ``docs/interfaces.md``:
+
+* every step k: ``/ft_sensor/wrench`` (WrenchStamped), then ``/joint_states``
+  (JointState: position, velocity, effort = applied clipped torque), both stamped
+  t_k = k * dt in integer nanoseconds;
+* every control tick (k multiple of N = integration_rate / control_rate):
+  ``/clock`` = t_k;
+* ``mode: lockstep``: after the tick state it waits for a command on
+  ``/effort_controller/commands``, re-publishing the tick every 0.1 s of wall time;
+  commands received before the tick state are discarded; after
+  ``lockstep_timeout`` s without one it applies ``on_lockstep_timeout`` (``wait``:
+  sim time stays frozen, throttled warning; ``zero_torque``: the next N steps run
+  with zero torque); a valid command is held over the next N steps;
+* ``mode: realtime``: integration paced to the wall clock, the newest command taken
+  every millisecond of sim time (a 1 kHz driver loop); if it cannot keep up it logs
+  the achieved real-time factor.
+
+The integration loop runs in the main thread, not in executor callbacks: commands
+are taken from the subscription directly, parameter services and the waiting are
+served by ``spin_once`` between ticks, and the step publishes preallocated messages
+whose arrays are numpy views patched in place.
+
+With ``duration`` > 0 it stops at the first tick at or after that sim time, logs a
+one-line ``summary`` (``key=value`` pairs: steps, sim time, wall time, steps/s,
+peak contact force, first contact time, commands) and exits 0.
+"""
+
+from __future__ import annotations
+
+import array
+import math
+import sys
+import time
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import WrenchStamped
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from ddarm_idic.core.contact import Wall
+from ddarm_idic.core.initial import InitialConfigurationError, initial_configuration
+from ddarm_idic.core.kinematics import end_effector_position, frame_rotation
+from ddarm_idic.core.simulation import INTEGRATORS, ArmSimulator
+from ddarm_idic.nodes import params as P
+
+NODE_NAME = "simulator"
+MODES = ("lockstep", "realtime")
+TIMEOUT_ACTIONS = ("wait", "zero_torque")
+REPUBLISH_PERIOD = 0.1  # s of wall time between re-publications of a waiting tick
+REALTIME_COMMAND_RATE = 1000.0  # Hz of sim time: how often realtime mode takes the newest command
+RTF_LOG_PERIOD = 5.0  # s of wall time between real-time-factor reports when behind
+STATE_QOS_DEPTH = 1000  # 40 ms of 25 kHz history for slow reliable readers (recorder)
+
+STATE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE
+)
+COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
+)
+CLOCK_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
+)
+
+
+class SimulatorNode(Node):
+    """Parameters, publishers and the integration loop (:meth:`run`)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self._declare_parameters()
+        self.arm = P.load_model(self)
+        arm = self.arm
+        n, m = arm.n, arm.m
+        self.command_order = P.joint_order(arm, self.get_parameter("joints").value)
+        self.validation = P.ParameterValidation(
+            self, self._checks(), cross_check=self._cross_check, on_applied=self._on_applied
+        )
+        self.validation.validate_current()
+        why = self._cross_check(self.validation.current_values())
+        if why:
+            raise P.StartupError(why)
+
+        get = lambda name: self.get_parameter(name).value  # noqa: E731
+        self.integration_rate = get("integration_rate")
+        self.control_rate = get("control_rate")
+        self.substeps = int(round(self.integration_rate / self.control_rate))
+        self.dt_ns = int(round(1e9 / self.integration_rate))
+        self.mode = get("mode")
+        self.wrench_frame_id = arm.frame_id(get("wrench_frame"))
+        self._apply_runtime(self.validation.current_values())
+
+        q0 = self._initial_configuration(get("initial_ee_position"), get("initial_joint_positions"))
+        self.sim = ArmSimulator(
+            arm, self.wall, q0, dt=self.dt_ns * 1e-9, integrator=get("integrator")
+        )
+        self.sim.set_torque(np.zeros(n))
+
+        # -- messages, allocated once and patched in place --------------------------
+        self._stamp = Time()  # shared by both headers: one patch per step
+        self.state_msg = JointState()
+        self.state_msg.header.stamp = self._stamp
+        self.state_msg.header.frame_id = ""
+        self.state_msg.name = list(arm.joint_names)
+        self.state_msg.position = array.array("d", [0.0] * n)
+        self.state_msg.velocity = array.array("d", [0.0] * n)
+        self.state_msg.effort = array.array("d", [0.0] * n)
+        self._position = np.frombuffer(self.state_msg.position, dtype=float)
+        self._velocity = np.frombuffer(self.state_msg.velocity, dtype=float)
+        self._effort = np.frombuffer(self.state_msg.effort, dtype=float)
+        self.wrench_msg = WrenchStamped()
+        self.wrench_msg.header.stamp = self._stamp
+        self.wrench_msg.header.frame_id = get("wrench_frame")
+        self._force_vector = self.wrench_msg.wrench.force
+        self._force_base = np.zeros(3)
+        self._force_nonzero = False  # whether the published force fields are non-zero
+        self.clock_msg = Clock()
+        self.clock_msg.clock = self._stamp
+        self._zero_torque = np.zeros(n)
+        self._command_torque = np.zeros(n)
+        self._task_axes = arm.task_axes
+        self._m = m
+
+        # -- ROS interfaces ----------------------------------------------------------
+        self.wrench_pub = self.create_publisher(WrenchStamped, "/ft_sensor/wrench", STATE_QOS)
+        self.state_pub = self.create_publisher(JointState, "/joint_states", STATE_QOS)
+        self.clock_pub = self.create_publisher(Clock, "/clock", CLOCK_QOS)
+        self.command_sub = self.create_subscription(
+            Float64MultiArray, "/effort_controller/commands", self._on_command_msg, COMMAND_QOS
+        )
+
+        # -- counters for the summary --------------------------------------------------
+        self.commands_received = 0
+        self.commands_rejected = 0
+        self.commands_discarded = 0  # arrived before a tick state (late duplicates)
+        self.lockstep_timeouts = 0
+        self._command_pending = False  # a valid command arrived since the last tick
+        self.peak_force = 0.0
+        self.first_contact_ns = None
+        self.wall_start = None
+        self.wall_first_command = None
+
+        x0 = end_effector_position(arm, self.sim.q)
+        self.get_logger().info(
+            f"{self.mode} mode, {self.integration_rate:g} Hz integration ({self.integrator_name}), "
+            f"{self.control_rate:g} Hz ticks (N = {self.substeps}); start at rest, "
+            f"q0 = {np.round(self.sim.q, 6).tolist()} rad, x0 = {np.round(x0, 6).tolist()} m; "
+            f"wall {'at x = %g m, K_e = %g N/m' % (self.wall.position, self.wall.stiffness) if self.wall else 'disabled'}"
+            + (f"; stops after {self.duration:g} s of sim time" if self.duration > 0 else "")
+        )
+
+    # ------------------------------------------------------------------ parameters
+
+    def _declare_parameters(self):
+        P.declare_model_parameters(self)
+        d = P.declare
+        d(self, "integration_rate", 25000.0, "integration steps per second of sim time (Hz)",
+          read_only=True, floating_point_range=P.float_range(1.0, 1.0e6))
+        d(self, "control_rate", 250.0,
+          "lockstep tick and /clock rate (Hz); integration_rate / control_rate must be an integer",
+          read_only=True, floating_point_range=P.float_range(1.0, 1.0e5))
+        d(self, "integrator", "semi_implicit_euler",
+          f"integration scheme: {' | '.join(INTEGRATORS)}", read_only=True)
+        d(self, "mode", "lockstep",
+          "lockstep (wait for a command at every tick) | realtime (paced to the wall clock)",
+          read_only=True)
+        d(self, "lockstep_timeout", 1.0,
+          "s of wall time without a command at a tick before on_lockstep_timeout applies",
+          floating_point_range=P.float_range(0.0, 3600.0))
+        d(self, "on_lockstep_timeout", "wait",
+          "wait (sim time frozen, tick re-published, throttled warning) | "
+          "zero_torque (the next control period runs with zero torque)")
+        d(self, "duration", 0.0,
+          "s of sim time after which the node logs a summary and exits 0; 0 runs forever",
+          floating_point_range=P.float_range(0.0, 1.0e7))
+        d(self, "initial_ee_position", [0.2, 0.0],
+          "end-effector start point (task axes, m); q0 is the manipulability optimum there",
+          read_only=True)
+        d(self, "initial_joint_positions", [],
+          "explicit q0 (rad, model joint order); empty: optimum at initial_ee_position",
+          read_only=True)
+        d(self, "wall_enabled", True, "whether the wall exists")
+        d(self, "wall_position", 0.65, "wall surface: x (along the first task axis) in m")
+        d(self, "wall_stiffness", 200000.0, "wall contact stiffness K_e (N/m)",
+          floating_point_range=P.float_range(0.0, 1.0e9))
+        d(self, "wrench_frame", "ee_link",
+          "frame /ft_sensor/wrench is expressed in (the force acts at the ee_frame origin)",
+          read_only=True)
+
+    def _checks(self) -> dict:
+        arm_n = len(self.get_parameter("joints").value)
+        task_m = len(self.get_parameter("task_axes").value)
+        return {
+            "integration_rate": P.positive,
+            "control_rate": P.positive,
+            "integrator": P.one_of(INTEGRATORS),
+            "mode": P.one_of(MODES),
+            "lockstep_timeout": P.non_negative,
+            "on_lockstep_timeout": P.one_of(TIMEOUT_ACTIONS),
+            "duration": P.non_negative,
+            "initial_ee_position": P.length(task_m, P.finite),
+            "initial_joint_positions": lambda v: None
+            if len(v) == 0
+            else P.length(arm_n, P.finite)(v),
+            "wall_position": P.finite,
+            "wall_stiffness": P.non_negative,
+            "wrench_frame": lambda v: None
+            if self.arm.model.existFrame(v)
+            else f"frame '{v}' is not in the model",
+        }
+
+    @staticmethod
+    def _cross_check(values: dict):
+        ratio = values["integration_rate"] / values["control_rate"]
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            return (
+                f"integration_rate / control_rate must be a positive integer, got "
+                f"{values['integration_rate']:g} / {values['control_rate']:g} = {ratio:g}"
+            )
+        if abs(1e9 / values["integration_rate"] - round(1e9 / values["integration_rate"])) > 1e-6:
+            return "integration_rate must give a step of an integer number of nanoseconds"
+        return None
+
+    def _apply_runtime(self, values: dict):
+        """Values that may change while running (applied between steps)."""
+        self.lockstep_timeout = values["lockstep_timeout"]
+        self.on_lockstep_timeout = values["on_lockstep_timeout"]
+        self.duration = values["duration"]
+        self.end_step = (
+            math.ceil(round(self.duration * 1e9) / self.dt_ns) if self.duration > 0 else None
+        )
+        self.wall = (
+            Wall(position=values["wall_position"], stiffness=values["wall_stiffness"])
+            if values["wall_enabled"]
+            else None
+        )
+
+    def _on_applied(self, params):
+        self._apply_runtime(self.validation.current_values())
+        if hasattr(self, "sim"):
+            self.sim.wall = self.wall
+        self.get_logger().info(
+            "parameters set: " + ", ".join(f"{p.name}={p.value!r}" for p in params)
+        )
+
+    @property
+    def integrator_name(self) -> str:
+        return self.get_parameter("integrator").value
+
+    def _initial_configuration(self, x0, q0):
+        if len(q0) > 0:
+            return np.array(q0, dtype=float)
+        try:
+            return initial_configuration(self.arm, x0=np.array(x0, dtype=float))
+        except InitialConfigurationError as exc:
+            raise P.StartupError(f"initial_ee_position {list(x0)}: {exc}") from None
+
+    # ------------------------------------------------------------------ commands
+
+    def _on_command_msg(self, msg):
+        self._accept_command(msg)
+
+    def _accept_command(self, msg) -> bool:
+        data = msg.data
+        n = self.arm.n
+        if len(data) != n:
+            self.commands_rejected += 1
+            self.get_logger().warn(
+                f"rejected command with {len(data)} values (expected {n}, joints "
+                f"{list(self.get_parameter('joints').value)})",
+                throttle_duration_sec=1.0,
+            )
+            return False
+        values = np.frombuffer(data, dtype=float) if isinstance(data, array.array) else np.asarray(data, dtype=float)
+        if not np.isfinite(values).all():
+            self.commands_rejected += 1
+            self.get_logger().warn(
+                f"rejected command with non-finite values {values.tolist()}",
+                throttle_duration_sec=1.0,
+            )
+            return False
+        self._command_torque[self.command_order] = values
+        self.commands_received += 1
+        self._command_pending = True
+        if self.wall_first_command is None:
+            self.wall_first_command = time.monotonic()
+        return True
+
+    def _take_commands(self, discard: bool) -> bool:
+        """Take every command queued in the subscription (no executor); True if one was valid."""
+        sub = self.command_sub
+        taken = False
+        with sub.handle:
+            while True:
+                got = sub.handle.take_message(sub.msg_type, False)
+                if got is None:
+                    break
+                taken = True
+                if discard:
+                    self.commands_discarded += 1
+                else:
+                    self._accept_command(got[0])
+        if discard:
+            self._command_pending = False
+        return taken
+
+    # ------------------------------------------------------------------ publishing
+
+    def _publish_step(self):
+        """Wrench, then JointState, for the simulator's current step."""
+        sim = self.sim
+        sec, nanosec = divmod(sim.step_count * self.dt_ns, 1_000_000_000)
+        stamp = self._stamp
+        stamp.sec = sec
+        stamp.nanosec = nanosec
+        force = sim.force
+        if any(force.tolist()):  # ~10x cheaper than ndarray.any() for m = 2
+            self._contact(force, sim.step_count)
+        elif self._force_nonzero:
+            fv = self._force_vector
+            fv.x = 0.0
+            fv.y = 0.0
+            fv.z = 0.0
+            self._force_nonzero = False
+        self._position[:] = sim.q
+        self._velocity[:] = sim.dq
+        self._effort[:] = sim.tau
+        self.wrench_pub.publish(self.wrench_msg)
+        self.state_pub.publish(self.state_msg)
+
+    def _contact(self, force, step):
+        """Fill the wrench with f (on the environment) expressed in wrench_frame."""
+        magnitude = float(np.sqrt(force @ force))
+        if magnitude > self.peak_force:
+            self.peak_force = magnitude
+        if self.first_contact_ns is None:
+            self.first_contact_ns = step * self.dt_ns
+        base = self._force_base
+        base[self._task_axes] = force
+        rotation = frame_rotation(self.arm, self.sim.q, self.wrench_frame_id)
+        local = rotation.T @ base
+        fv = self._force_vector
+        fv.x = float(local[0])
+        fv.y = float(local[1])
+        fv.z = float(local[2])
+        self._force_nonzero = True
+
+    def _publish_tick(self):
+        self._publish_step()
+        self.clock_pub.publish(self.clock_msg)
+
+    # ------------------------------------------------------------------ loops
+
+    def run(self, executor):
+        """Integrate until ``duration`` (returns True) or shutdown (raises)."""
+        self.wall_start = time.monotonic()
+        if self.mode == "lockstep":
+            self._run_lockstep(executor)
+        else:
+            self._run_realtime(executor)
+        self.log_summary()
+        return True
+
+    def _done(self) -> bool:
+        return self.end_step is not None and self.sim.step_count >= self.end_step
+
+    def _run_lockstep(self, executor):
+        sim = self.sim
+        publish_step = self._publish_step
+        step = sim.step
+        while True:
+            # Tick: drop commands that arrived before this tick state, then publish it.
+            self._take_commands(discard=True)
+            self._publish_tick()
+            if self._done():
+                return
+            torque = self._wait_for_command(executor)
+            sim.set_torque(torque)
+            for _ in range(self.substeps - 1):
+                step()
+                publish_step()
+            step()
+
+    def _wait_for_command(self, executor):
+        """Block (serving parameters) until a command arrives after the tick state."""
+        start = time.monotonic()
+        republish_at = start + REPUBLISH_PERIOD
+        timed_out = False
+        while not self._command_pending:
+            now = time.monotonic()
+            if now >= republish_at:
+                self._publish_tick()
+                republish_at = now + REPUBLISH_PERIOD
+            if now - start >= self.lockstep_timeout:
+                if not timed_out:
+                    timed_out = True
+                    self.lockstep_timeouts += 1
+                if self.on_lockstep_timeout == "zero_torque":
+                    self.get_logger().warn(
+                        f"lockstep: no command for {self.lockstep_timeout:g} s at sim time "
+                        f"{self.sim.step_count * self.dt_ns * 1e-9:.4f} s: running the next "
+                        "control period with zero torque",
+                        throttle_duration_sec=5.0,
+                    )
+                    return self._zero_torque
+                self.get_logger().warn(
+                    f"lockstep: waiting for a command on /effort_controller/commands for "
+                    f"{now - start:.1f} s; sim time frozen at "
+                    f"{self.sim.step_count * self.dt_ns * 1e-9:.4f} s",
+                    throttle_duration_sec=5.0,
+                )
+                wait = republish_at - now
+            else:
+                wait = min(republish_at, start + self.lockstep_timeout) - now
+            executor.spin_once(timeout_sec=max(wait, 0.0))
+        self._command_pending = False
+        return self._command_torque
+
+    def _run_realtime(self, executor):
+        sim = self.sim
+        publish_step = self._publish_step
+        step = sim.step
+        substeps = self.substeps
+        poll = max(1, int(round(self.integration_rate / REALTIME_COMMAND_RATE)))
+        dt = self.dt_ns * 1e-9
+        ref_wall = time.monotonic()
+        ref_step = sim.step_count
+        window_wall, window_step = ref_wall, ref_step
+        behind = False
+        while True:
+            self._publish_tick()
+            if self._done():
+                return
+            for i in range(substeps):
+                if i % poll == 0:  # the newest command, once per driver period
+                    self._take_commands(discard=False)
+                    if self._command_pending:
+                        sim.set_torque(self._command_torque)
+                        self._command_pending = False
+                step()
+                if i < substeps - 1:
+                    publish_step()  # the tick state is published at the top of the loop
+            # pace: sleep (serving parameters) until the wall clock reaches the sim time
+            now = time.monotonic()
+            target = ref_wall + (sim.step_count - ref_step) * dt
+            if target > now:
+                while True:
+                    executor.spin_once(timeout_sec=target - now)
+                    now = time.monotonic()
+                    if now >= target:
+                        break
+            else:
+                behind = True
+                if now - target > 0.1:
+                    # cannot keep up: do not try to catch up in a burst later
+                    ref_wall, ref_step = now, sim.step_count
+                if sim.step_count % (substeps * 25) == 0:
+                    executor.spin_once(timeout_sec=0.0)  # parameters at least 10 times a second
+            if now - window_wall >= RTF_LOG_PERIOD:
+                rtf = (sim.step_count - window_step) * dt / (now - window_wall)
+                if behind:
+                    self.get_logger().warn(
+                        f"realtime: cannot keep up with {self.integration_rate:g} Hz; achieved "
+                        f"real-time factor {rtf:.2f} over the last {now - window_wall:.1f} s"
+                    )
+                window_wall, window_step = now, sim.step_count
+                behind = False
+
+    # ------------------------------------------------------------------ summary
+
+    def summary(self) -> dict:
+        wall = time.monotonic() - self.wall_start
+        running_from = self.wall_first_command if self.mode == "lockstep" and self.wall_first_command else self.wall_start
+        running = max(time.monotonic() - running_from, 1e-9)
+        steps = self.sim.step_count
+        sim_time = steps * self.dt_ns * 1e-9
+        return {
+            "steps": steps,
+            "sim_time_s": sim_time,
+            "wall_time_s": wall,
+            "running_wall_time_s": running,
+            "steps_per_s": steps / running,
+            "real_time_factor": sim_time / running,
+            "peak_contact_force_N": self.peak_force,
+            "first_contact_time_s": self.first_contact_ns * 1e-9
+            if self.first_contact_ns is not None
+            else float("inf"),
+            "commands": self.commands_received,
+            "rejected_commands": self.commands_rejected,
+            "discarded_commands": self.commands_discarded,
+            "lockstep_timeouts": self.lockstep_timeouts,
+        }
+
+    def log_summary(self):
+        s = self.summary()
+        fields = " ".join(
+            f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}" for k, v in s.items()
+        )
+        self.get_logger().info(f"summary {fields}")
+
+
+def main(args=None) -> int:
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # a params file rcl cannot parse, bad --ros-args
+        print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = SimulatorNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        if node is not None and node.wall_start is not None:
+            node.log_summary()  # an interrupted run still reports what it simulated
+    except P.StartupError as exc:
+        print(f"{NODE_NAME}: error: {exc}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

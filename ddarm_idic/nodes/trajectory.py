@@ -1,0 +1,231 @@
+"""`trajectory`: publishes the paper's quintic circle (section 5) on ``/idic/reference``.
+
+The path is :class:`ddarm_idic.core.trajectory.CirclePath` sampled at ``sample_rate``
+from 0 to ``duration`` (both ends included) as a trajectory_msgs/MultiDOFJointTrajectory:
+``joint_names = ["ee"]``, every point with transforms[0].translation (x, y; z = 0,
+identity rotation), velocities[0].linear, accelerations[0].linear and
+time_from_start; ``header.stamp`` is the path's start time and ``header.frame_id``
+the frame the points are given in.  QoS: RELIABLE + TRANSIENT_LOCAL, depth 1, so
+a controller started later still gets the current path.
+
+* At start-up the start time is now + ``start_delay`` on the node's clock.  With
+  ``use_sim_time`` the node first waits for the first ``/clock`` message (the
+  simulator's tick 0) so that "now" is the simulator's time, not 0.
+* ``/trajectory/start`` (std_srvs/Trigger) restarts the path: start time = now +
+  ``start_delay``.
+* A parameter change (validated; rejected values keep the old ones) re-publishes
+  the path with the new shape and the same start time; ``start_delay`` takes effect
+  at the next (re)start.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import rclpy
+from geometry_msgs.msg import Transform, Twist
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+from ddarm_idic.core.trajectory import CirclePath
+from ddarm_idic.nodes import params as P
+
+NODE_NAME = "trajectory"
+REFERENCE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+MAX_POINTS = 100_000  # ~3 s to build in Python; 400 s of path at 250 Hz
+
+
+def sample_times_ns(duration: float, sample_rate: float) -> list:
+    """Integer-ns times of the points: k / sample_rate for k = 0, 1, ... and ``duration`` last."""
+    end = P.seconds_to_ns(duration)
+    count = int(math.floor(duration * sample_rate + 1e-9))
+    times = [P.seconds_to_ns(k / sample_rate) for k in range(count + 1)]
+    times = [t for t in times if t < end]
+    times.append(end)
+    return times
+
+
+def trajectory_message(path: CirclePath, sample_rate: float, start_ns: int, frame_id: str):
+    """The MultiDOFJointTrajectory of ``path`` starting at ``start_ns``."""
+    msg = MultiDOFJointTrajectory()
+    P.set_stamp(msg.header.stamp, start_ns)
+    msg.header.frame_id = frame_id
+    msg.joint_names = ["ee"]
+    points = []
+    for t_ns in sample_times_ns(path.duration, sample_rate):
+        x, dx, ddx = path.sample(t_ns * 1e-9)
+        transform = Transform()
+        transform.translation.x = float(x[0])
+        transform.translation.y = float(x[1])
+        transform.rotation.w = 1.0
+        velocity = Twist()
+        velocity.linear.x = float(dx[0])
+        velocity.linear.y = float(dx[1])
+        acceleration = Twist()
+        acceleration.linear.x = float(ddx[0])
+        acceleration.linear.y = float(ddx[1])
+        point = MultiDOFJointTrajectoryPoint()
+        point.transforms = [transform]
+        point.velocities = [velocity]
+        point.accelerations = [acceleration]
+        point.time_from_start = P.ns_to_duration(t_ns)
+        points.append(point)
+    msg.points = points
+    return msg
+
+
+class TrajectoryNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        d = P.declare
+        d(self, "frame_id", "base_link", "frame the path points are expressed in")
+        d(self, "center", [0.45, 0.0], "circle centre (x, y) in m")
+        d(self, "radius", 0.25, "circle radius in m", floating_point_range=P.float_range(1e-6, 100.0))
+        d(self, "duration", 6.0, "s for one turn (quintic rest-to-rest timing)",
+          floating_point_range=P.float_range(1e-3, 1e5))
+        d(self, "start_angle", math.pi, "angle of the start point about the centre (rad)")
+        d(self, "clockwise", False, "direction of the turn seen from +z")
+        d(self, "start_delay", 0.5, "s from a (re)start to the path's start time",
+          floating_point_range=P.float_range(0.0, 1e5))
+        d(self, "sample_rate", 250.0, "Hz of the points in /idic/reference",
+          floating_point_range=P.float_range(1e-3, 1e5))
+        self.validation = P.ParameterValidation(
+            self,
+            {
+                "frame_id": lambda v: None if v else "must not be empty",
+                "center": P.length(2, P.finite),
+                "radius": P.positive,
+                "duration": P.positive,
+                "start_angle": P.finite,
+                "start_delay": P.non_negative,
+                "sample_rate": P.positive,
+            },
+            cross_check=self._cross_check,
+            on_applied=self._on_applied,
+        )
+        self.validation.validate_current()
+        why = self._cross_check(self.validation.current_values())
+        if why:
+            raise P.StartupError(why)
+        self.path = self._path()
+        self.start_ns = None  # path start time, None until the first (re)start
+        self.publisher = self.create_publisher(MultiDOFJointTrajectory, "/idic/reference", REFERENCE_QOS)
+        self.service = self.create_service(Trigger, "/trajectory/start", self._on_start)
+        self._clock_sub = None
+        if self.get_parameter("use_sim_time").value:
+            # TimeSource updates the clock from /clock too; this one only notices the first message
+            self._clock_sub = self.create_subscription(
+                Clock, "/clock", self._on_first_clock, QoSProfile(depth=1)
+            )
+            self.get_logger().info("waiting for /clock (use_sim_time) before the first start")
+        else:
+            self.restart(self.get_clock().now().nanoseconds)
+
+    # ------------------------------------------------------------------ path
+
+    @staticmethod
+    def _cross_check(values):
+        count = values["duration"] * values["sample_rate"]
+        if count > MAX_POINTS:
+            return (
+                f"duration * sample_rate = {count:g} points exceeds {MAX_POINTS}; "
+                "lower sample_rate"
+            )
+        return None
+
+    def _path(self) -> CirclePath:
+        get = lambda name: self.get_parameter(name).value  # noqa: E731
+        return CirclePath(
+            center=tuple(float(c) for c in get("center")),
+            radius=get("radius"),
+            duration=get("duration"),
+            start_angle=get("start_angle"),
+            direction=-1.0 if get("clockwise") else 1.0,
+        )
+
+    def restart(self, now_ns: int):
+        """Start the path at now + start_delay and publish it."""
+        self.start_ns = now_ns + P.seconds_to_ns(self.get_parameter("start_delay").value)
+        self.publish()
+
+    def publish(self):
+        msg = trajectory_message(
+            self.path,
+            self.get_parameter("sample_rate").value,
+            self.start_ns,
+            self.get_parameter("frame_id").value,
+        )
+        self.publisher.publish(msg)
+        x0 = self.path.start
+        self.get_logger().info(
+            f"published {len(msg.points)} points: circle c = {list(self.path.center)} m, "
+            f"R = {self.path.radius:g} m, T = {self.path.duration:g} s, from "
+            f"({x0[0]:.4f}, {x0[1]:.4f}) m, start time {self.start_ns * 1e-9:.6f} s"
+        )
+
+    # ------------------------------------------------------------------ callbacks
+
+    def _on_first_clock(self, msg):
+        if self._clock_sub is None:
+            return
+        self.destroy_subscription(self._clock_sub)
+        self._clock_sub = None
+        self.restart(P.stamp_to_ns(msg.clock))
+
+    def _on_start(self, request, response):
+        if self._clock_sub is not None:
+            response.success = False
+            response.message = "no /clock received yet (use_sim_time is true)"
+            return response
+        self.restart(self.get_clock().now().nanoseconds)
+        response.success = True
+        response.message = f"path starts at {self.start_ns * 1e-9:.6f} s"
+        return response
+
+    def _on_applied(self, params):
+        names = {p.name for p in params}
+        if names <= {"use_sim_time", "start_delay"}:
+            return
+        self.path = self._path()
+        self.get_logger().info(
+            "parameters set: " + ", ".join(f"{p.name}={p.value!r}" for p in params)
+        )
+        if self.start_ns is not None:
+            self.publish()
+
+
+def main(args=None) -> int:
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:
+        print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = TrajectoryNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (P.StartupError, ValueError) as exc:
+        print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,36 @@
+"""Malformed commands (wrong length, NaN, inf) are logged and ignored; the simulator runs on."""
+
+import time
+
+from conftest import wait_until
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy_peer import RosPeer
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+TICK_NS = 4_000_000
+QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def test_bad_commands_are_rejected_and_a_good_one_still_works(nodes, ros_env):
+    sim = nodes.start("simulator")
+    stamps = []
+    with RosPeer(ros_env) as peer:
+        peer.node.create_subscription(
+            JointState, "/joint_states",
+            lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), QOS,
+        )
+        pub = peer.node.create_publisher(Float64MultiArray, "/effort_controller/commands", 10)
+        assert wait_until(lambda: stamps, timeout=20.0), nodes.log_text(sim)
+        assert peer.wait_for_subscriber("/effort_controller/commands")
+        for bad in ([0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [float("nan"), 0.0, 0.0], [0.0, float("inf"), 0.0]):
+            pub.publish(Float64MultiArray(data=bad))
+        time.sleep(0.5)
+        assert max(stamps) == 0  # none of them counted as the tick's command
+        assert sim.poll() is None
+        pub.publish(Float64MultiArray(data=[0.0, 0.0, 0.0]))
+        assert wait_until(lambda: max(stamps) == TICK_NS, timeout=5.0), nodes.log_text(sim)
+    log = nodes.log_text(sim)
+    assert "rejected command with 2 values (expected 3" in log
+    assert "rejected command with non-finite values" in log
+    assert sim.poll() is None
