@@ -58,6 +58,8 @@ def test_end_effector_at_start_point_and_null_gradient_vanishes(q0_and_time):
     dx_Nd, V = null_velocity_reference(ARM, q0, None, KAPPA)
     Lambda_N = V.T @ mass_matrix(ARM, q0) @ V
     assert np.abs(Lambda_N @ dx_Nd).max() < 1e-6
+    # the null velocity reference itself starts at rest
+    assert np.abs(dx_Nd).max() < 1e-6
 
 
 def test_start_is_a_local_maximum_of_manipulability_on_the_self_motion(q0_and_time):
@@ -70,7 +72,7 @@ def test_start_is_a_local_maximum_of_manipulability_on_the_self_motion(q0_and_ti
         assert m_of(q) < m0 - 1e-6
 
 
-def test_deterministic_and_fast(q0_and_time):
-    q0, elapsed = q0_and_time
+def test_deterministic(q0_and_time):
+    # (its time, ~0.02 s, is reported by the benchmarks, not asserted: no timed unit tests)
+    q0, _ = q0_and_time
     np.testing.assert_array_equal(initial_configuration(ARM, x0=X0, kappa=KAPPA), q0)
-    assert elapsed < 1.0

@@ -5,6 +5,8 @@ q <- q + s (I - J^+ J) grad m + J^+ (x0 - k(q)) is iterated: the first term is
 that flow (explicit Euler with step s), the second a Newton correction that keeps
 the end-effector on x0.  It stops when |kappa q_h'| < tolerance (so the null
 velocity reference kappa Lambda_N^-1 V^T grad m starts at rest) and x is on x0.
+The default tolerance, 1e-7, is ten times below the 1e-6 of the issue so that
+x_Nd' = kappa Lambda_N^-1 V^T grad m (Lambda_N ~ 0.5 here) is below 1e-6 as well.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ def initial_configuration(
     x0=(0.2, 0.0),
     seed=DEFAULT_SEED,
     kappa: float = 100.0,
-    tolerance: float = 1e-6,
+    tolerance: float = 1e-7,
     step: float = 2.0,
     max_iterations: int = 20000,
 ) -> np.ndarray:

@@ -78,10 +78,14 @@ def package_share_directory() -> Path:
         return Path(get_package_share_directory(PACKAGE_NAME))
     except Exception:  # not installed through ament (venv, source checkout)
         pass
-    installed = Path(sys.prefix) / "share" / PACKAGE_NAME
-    if (installed / "config").is_dir():
-        return installed
-    return Path(__file__).resolve().parents[2]
+    here = Path(__file__).resolve()
+    candidates = [Path(sys.prefix) / "share" / PACKAGE_NAME]
+    # colcon install without a sourced workspace: <prefix>/lib/pythonX.Y/site-packages/ddarm_idic/core
+    candidates += [parent / "share" / PACKAGE_NAME for parent in here.parents]
+    for candidate in candidates:
+        if (candidate / "config" / "ddarm2.urdf").is_file():
+            return candidate
+    return here.parents[2]  # source checkout / editable install: the repository
 
 
 def default_urdf_path() -> Path:
