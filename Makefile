@@ -22,7 +22,7 @@ test: $(STAMP)
 	$(PY) -m pytest -ra
 
 demo: $(STAMP)
-	$(VENV)/bin/scenario --out $(OUT)
+	$(VENV)/bin/bringup --mode lockstep --duration 6.6 --out $(OUT)
 
 bench: $(STAMP)
 	$(PY) -m bench.run_all

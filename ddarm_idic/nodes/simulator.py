@@ -501,12 +501,12 @@ class SimulatorNode(Node):
             "lockstep_timeouts": self.lockstep_timeouts,
         }
 
-    def log_summary(self):
+    def log_summary(self, logger=None):
         s = self.summary()
         fields = " ".join(
             f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}" for k, v in s.items()
         )
-        self.get_logger().info(f"summary {fields}")
+        (logger or self.get_logger()).info(f"summary {fields}")
 
 
 def main(args=None) -> int:
@@ -517,20 +517,24 @@ def main(args=None) -> int:
         return 2
     node = None
     code = 0
+    interrupted = False
     try:
         node = SimulatorNode()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         node.run(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
-        if node is not None and node.wall_start is not None:
-            node.log_summary()  # an interrupted run still reports what it simulated
+        interrupted = True
     except P.StartupError as exc:
         print(f"{NODE_NAME}: error: {exc}", file=sys.stderr)
         code = 2
     finally:
         if node is not None:
             node.destroy_node()
+            if interrupted and node.wall_start is not None:
+                # an interrupted run still reports what it simulated; the node's logger
+                # would try /rosout on a context that is already shut down
+                node.log_summary(rclpy.logging.get_logger(NODE_NAME))
         rclpy.try_shutdown()
     return code
 

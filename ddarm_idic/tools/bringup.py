@@ -1,0 +1,461 @@
+"""`bringup`: start the ddarm_idic nodes as separate processes and stop them all cleanly.
+
+Starts ``trajectory``, ``idic_controller`` and ``simulator`` (and ``recorder`` with
+``--record PATH``), each with ``--ros-args --params-file CONFIG``:
+
+* ``--mode lockstep`` (default): simulator and controller in lockstep;
+  ``--mode realtime``: simulator ``mode:=realtime``, controller ``mode:=timer``.
+* ``--duration S``: the simulator stops after S s of sim time (``-p duration:=S``);
+  when it exits, the other nodes are stopped.
+* Ctrl-C / SIGTERM / SIGHUP are forwarded: every child gets SIGINT, then SIGTERM,
+  then SIGKILL, each after a timeout.  Children run in their own process groups so
+  that only bringup signals them (a terminal Ctrl-C reaches bringup alone, and each
+  child is signalled exactly once per stage).  Exit code 0 when every child stopped
+  cleanly (and the simulator, if it ended by itself, exited 0).
+
+It prints the wall time and the scenario figures: the maximum free-motion tracking
+error (|e| from the controller's 250 Hz ``/idic/task_error`` before the first
+contact) and the peak contact force (the simulator's per-step figure from its
+``summary`` log line; the controller's ``/idic/contact_force`` when that is
+missing), and the contact force at the path's midpoint (the circle's deepest point
+behind the wall, start time + duration / 2 of ``/idic/reference``).  It subscribes
+to those 250 Hz topics (and the latched reference) in its own process; ``--out
+DIR`` also writes the figures to ``DIR/metrics_nodes.json``.
+
+Executables: the directory bringup itself lives in (``.venv/bin`` in the venv,
+``lib/ddarm_idic`` on a ROS install), else the ament index, else the Python's bin.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+NODES = ("trajectory", "idic_controller", "simulator")
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+CLEAN_CODES = {0, -signal.SIGINT, -signal.SIGTERM, 128 + signal.SIGINT, 128 + signal.SIGTERM}
+SUMMARY_RE = re.compile(r"\[simulator\]: summary (.*)$")
+NS = 1_000_000_000
+
+
+def find_executable_dir(required=NODES) -> Path:
+    """Where the node executables are (see the module docstring)."""
+    candidates = [Path(sys.argv[0]).absolute().parent]
+    try:
+        from ament_index_python.packages import get_package_prefix
+
+        candidates.append(Path(get_package_prefix("ddarm_idic")) / "lib" / "ddarm_idic")
+    except Exception:  # not installed through ament
+        pass
+    candidates.append(Path(sys.executable).parent)
+    for folder in candidates:
+        if all((folder / name).is_file() for name in required):
+            return folder
+    raise FileNotFoundError(
+        f"node executables {list(required)} not found in {[str(c) for c in candidates]}"
+    )
+
+
+def parse_summary(line: str):
+    """The key=value pairs of the simulator's ``summary`` log line, or None."""
+    match = SUMMARY_RE.search(line.rstrip())
+    if not match:
+        return None
+    values = {}
+    for item in match.group(1).split():
+        key, _, text = item.partition("=")
+        try:
+            values[key] = float(text)
+        except ValueError:
+            values[key] = text
+    return values
+
+
+class Child:
+    """One node process in its own process group."""
+
+    def __init__(self, name, cmd, env, capture=False):
+        self.name = name
+        self.cmd = cmd
+        self.capture = capture
+        self.lines = []
+        self.proc = subprocess.Popen(
+            cmd,
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE if capture else None,
+            stderr=subprocess.STDOUT if capture else None,
+            process_group=0,
+        )
+        self.reader = None
+        if capture:
+            self.reader = threading.Thread(target=self._echo, daemon=True)
+            self.reader.start()
+
+    def _echo(self):
+        for raw in self.proc.stdout:
+            line = raw.decode(errors="replace")
+            self.lines.append(line)
+            sys.stdout.write(line)
+            sys.stdout.flush()
+
+    @property
+    def pid(self):
+        return self.proc.pid
+
+    def poll(self):
+        return self.proc.poll()
+
+    def signal(self, sig):
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, sig)
+            except ProcessLookupError:
+                pass
+
+    def kill_group(self):
+        """SIGKILL whatever is left in the child's process group (grandchildren too)."""
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+class Metrics:
+    """Collects |e| and |f| from the controller's 250 Hz topics (stamp ns, value)."""
+
+    def __init__(self):
+        self.errors = []
+        self.forces = []
+        self.reference = None  # (start ns, duration ns) of the latest /idic/reference
+        self.lock = threading.Lock()
+
+    def on_reference(self, msg):
+        if not msg.points:
+            return
+        s = msg.header.stamp
+        last = msg.points[-1].time_from_start
+        with self.lock:
+            self.reference = (s.sec * NS + s.nanosec, last.sec * NS + last.nanosec)
+
+    def on_error(self, msg):
+        s = msg.header.stamp
+        v = msg.vector
+        with self.lock:
+            self.errors.append((s.sec * NS + s.nanosec, math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z)))
+
+    def on_force(self, msg):
+        s = msg.header.stamp
+        f = msg.wrench.force
+        with self.lock:
+            self.forces.append((s.sec * NS + s.nanosec, math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)))
+
+    def figures(self, sim_summary):
+        """Scenario figures from the topics and the simulator summary (None where unknown)."""
+        with self.lock:
+            errors = sorted(set(self.errors))
+            forces = sorted(set(self.forces))
+        first_contact = None
+        source = None
+        if sim_summary and math.isfinite(sim_summary.get("first_contact_time_s", math.inf)):
+            first_contact = int(round(sim_summary["first_contact_time_s"] * NS))
+            source = "simulator"
+        elif forces:
+            touching = [t for t, f in forces if f > 0.0]
+            if touching:
+                first_contact = touching[0]
+                source = "controller"
+        before = [e for t, e in errors if first_contact is None or t < first_contact]
+        peak_ticks = max((f for _, f in forces), default=None)
+        # the circle's deepest point behind the wall is at half the path time (section 5)
+        midpoint = None
+        force_midpoint = None
+        if self.reference is not None and forces:
+            start, duration = self.reference
+            midpoint = start + duration // 2
+            t_near, force_midpoint = min(forces, key=lambda tf: abs(tf[0] - midpoint))
+            if abs(t_near - midpoint) > 2 * 4_000_000:  # not reached or messages missing
+                force_midpoint = None
+        peak_sim = sim_summary.get("peak_contact_force_N") if sim_summary else None
+        return {
+            "max_free_motion_error_m": max(before) if before else None,
+            "free_motion_ticks": len(before),
+            "first_contact_time_s": first_contact / NS if first_contact is not None else None,
+            "first_contact_source": source,
+            "peak_contact_force_N": peak_sim if peak_sim is not None else peak_ticks,
+            "peak_contact_force_at_ticks_N": peak_ticks,
+            "path_midpoint_time_s": midpoint / NS if midpoint is not None else None,
+            "contact_force_at_path_midpoint_N": force_midpoint,
+            "task_error_messages": len(errors),
+            "contact_force_messages": len(forces),
+        }
+
+
+class Bringup:
+    def __init__(self, args):
+        self.args = args
+        self.children = []
+        self.signals = []
+        self.simulator = None
+        self.env = dict(os.environ)
+        self.env.setdefault("PYTHONUNBUFFERED", "1")
+        self.env.setdefault("RCUTILS_LOGGING_BUFFERED_STREAM", "0")
+        self.metrics = Metrics()
+        self.node = None
+        self.executor = None
+
+    # ------------------------------------------------------------------ signals
+
+    def _on_signal(self, signum, frame):
+        self.signals.append(signum)
+
+    def install_signal_handlers(self):
+        for sig in STOP_SIGNALS:
+            signal.signal(sig, self._on_signal)
+
+    # ------------------------------------------------------------------ processes
+
+    def commands(self, bin_dir: Path):
+        a = self.args
+        config = str(a.params_file)
+        base = lambda name: [str(bin_dir / name), "--ros-args", "--params-file", config]  # noqa: E731
+        lockstep = a.mode == "lockstep"
+        cmds = []
+        if a.record:
+            cmds.append(("recorder", base("recorder") + ["-p", f"output:={a.record}"]))
+        cmds.append(("trajectory", base("trajectory")))
+        cmds.append(
+            ("idic_controller", base("idic_controller") + ["-p", f"mode:={'lockstep' if lockstep else 'timer'}"])
+        )
+        sim = base("simulator") + ["-p", f"mode:={a.mode}"]
+        if a.duration is not None:
+            sim += ["-p", f"duration:={float(a.duration)!r}"]
+        cmds.append(("simulator", sim))
+        return cmds
+
+    def start(self, bin_dir: Path):
+        for name, cmd in self.commands(bin_dir):
+            child = Child(name, cmd, self.env, capture=(name == "simulator"))
+            self.children.append(child)
+            if name == "simulator":
+                self.simulator = child
+            self.say(f"started {name} (pid {child.pid})")
+
+    def say(self, text):
+        print(f"[bringup] {text}", flush=True)
+
+    def stop_all(self):
+        """SIGINT, then SIGTERM, then SIGKILL; the recorder last and with more time to close its bag."""
+        a = self.args
+        groups = [
+            [c for c in self.children if c.name != "recorder"],
+            [c for c in self.children if c.name == "recorder"],
+        ]
+        clean = True
+        for group in groups:
+            stages = (
+                (signal.SIGINT, a.sigint_timeout * (4.0 if group and group[0].name == "recorder" else 1.0)),
+                (signal.SIGTERM, a.sigterm_timeout),
+                (signal.SIGKILL, 5.0),
+            )
+            for sig, timeout in stages:
+                alive = [c for c in group if c.poll() is None]
+                if not alive:
+                    break
+                if sig != signal.SIGINT:
+                    clean = False
+                    self.say(f"{signal.Signals(sig).name} to {[c.name for c in alive]}")
+                seen = len(self.signals)
+                for child in alive:
+                    child.signal(sig)
+                deadline = time.monotonic() + timeout
+                while time.monotonic() < deadline and any(c.poll() is None for c in alive):
+                    if len(self.signals) > seen:  # another Ctrl-C: escalate now
+                        break
+                    time.sleep(0.02)
+        for child in self.children:
+            child.kill_group()  # anything a node left behind in its group
+            code = child.proc.wait()
+            if code not in CLEAN_CODES:
+                clean = False
+                self.say(f"{child.name} exited with code {code}")
+        return clean
+
+    # ------------------------------------------------------------------ ROS side
+
+    def start_ros(self):
+        import rclpy
+        from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+        rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("bringup")
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        self.node.create_subscription(Vector3Stamped, "/idic/task_error", self.metrics.on_error, qos)
+        self.node.create_subscription(WrenchStamped, "/idic/contact_force", self.metrics.on_force, qos)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.node.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
+                                      self._on_reference, latched)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+
+    def _on_reference(self, msg):
+        self.metrics.on_reference(msg)
+        stamp = msg.header.stamp
+        self.say(f"reference seen: {len(msg.points)} points, start time "
+                 f"{stamp.sec + stamp.nanosec * 1e-9:.3f} s")
+
+    def spin_for(self, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))
+
+    def stop_ros(self):
+        import rclpy
+
+        if self.node is not None:
+            self.node.destroy_node()
+        rclpy.try_shutdown()
+
+    # ------------------------------------------------------------------ main loop
+
+    def run(self) -> int:
+        a = self.args
+        bin_dir = find_executable_dir(NODES + (("recorder",) if a.record else ()))
+        self.install_signal_handlers()
+        self.start_ros()
+        wall_start = time.monotonic()
+        reason = None
+        code = 0
+        try:
+            self.start(bin_dir)
+            while reason is None:
+                self.executor.spin_once(timeout_sec=0.05)
+                if self.signals:
+                    reason = f"{signal.Signals(self.signals[0]).name} received"
+                    break
+                for child in self.children:
+                    rc = child.poll()
+                    if rc is None:
+                        continue
+                    if child is self.simulator and rc == 0:
+                        reason = "simulator finished"
+                    else:
+                        reason = f"{child.name} exited with code {rc}"
+                        code = rc if rc > 0 else 1
+                    break
+            self.say(f"stopping: {reason}")
+            if reason == "simulator finished":
+                self.spin_for(0.3)  # the controller's last messages
+            clean = self.stop_all()
+            if self.simulator is not None and self.simulator.reader is not None:
+                self.simulator.reader.join(timeout=2.0)
+            if not clean and code == 0:
+                code = 1
+        finally:
+            for child in self.children:
+                if child.poll() is None:
+                    child.kill_group()
+                    child.proc.wait()
+            self.stop_ros()
+        wall = time.monotonic() - wall_start
+        self.report(wall)
+        return code
+
+    def sim_summary(self):
+        if self.simulator is None:
+            return None
+        for line in reversed(self.simulator.lines):
+            values = parse_summary(line)
+            if values is not None:
+                return values
+        return None
+
+    def report(self, wall):
+        summary = self.sim_summary()
+        figures = self.metrics.figures(summary)
+        figures["wall_time_s"] = wall
+        figures["mode"] = self.args.mode
+        figures["simulator"] = summary
+        print("IDIC paper scenario, ROS 2 nodes (bringup)")
+        if summary:
+            print(f"  simulated                      : {summary['sim_time_s']:.3f} s in "
+                  f"{summary['steps']:.0f} steps ({summary['steps_per_s']:.0f} steps/s, "
+                  f"real-time factor {summary['real_time_factor']:.3f})")
+        err = figures["max_free_motion_error_m"]
+        fc = figures["first_contact_time_s"]
+        print("  max free-motion tracking error : "
+              + (f"{err * 1e3:.4f} mm over {figures['free_motion_ticks']} ticks" if err is not None
+                 else "n/a (no /idic/task_error received)")
+              + (f" (first contact at {fc:.4f} s)" if fc is not None else " (no contact)"))
+        peak = figures["peak_contact_force_N"]
+        print("  peak contact force             : "
+              + (f"{peak:.2f} N" if peak is not None else "n/a")
+              + (f" (at the controller's ticks: {figures['peak_contact_force_at_ticks_N']:.2f} N)"
+                 if figures["peak_contact_force_at_ticks_N"] is not None else ""))
+        mid = figures["contact_force_at_path_midpoint_N"]
+        if mid is not None:
+            print(f"  contact force, deepest point   : {mid:.2f} N "
+                  f"(path midpoint, t = {figures['path_midpoint_time_s']:.3f} s)")
+        print(f"  wall time                      : {wall:.2f} s")
+        if self.args.out:
+            out = Path(self.args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "metrics_nodes.json").write_text(json.dumps(figures, indent=2))
+            print(f"  metrics written to             : {out / 'metrics_nodes.json'}")
+        sys.stdout.flush()
+
+
+def build_parser():
+    from ddarm_idic.core.model import default_config_path
+
+    parser = argparse.ArgumentParser(prog="bringup", description=__doc__.splitlines()[0])
+    parser.add_argument("--params-file", type=Path, default=default_config_path(),
+                        help="ROS 2 parameter file for every node (default: the package's config/ddarm_idic.yaml)")
+    parser.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
+                        help="lockstep: simulator waits for every command; realtime: wall-clock "
+                             "simulator, controller on a timer")
+    parser.add_argument("--duration", type=float, default=None, metavar="SIM_SECONDS",
+                        help="stop the simulator after this much sim time, then everything")
+    parser.add_argument("--record", default=None, metavar="PATH",
+                        help="also start the recorder writing the bag to PATH")
+    parser.add_argument("--out", type=Path, default=None, metavar="DIR",
+                        help="write metrics_nodes.json into DIR")
+    parser.add_argument("--sigint-timeout", type=float, default=3.0,
+                        help="s to wait after SIGINT before SIGTERM (the recorder gets 4x)")
+    parser.add_argument("--sigterm-timeout", type=float, default=1.5,
+                        help="s to wait after SIGTERM before SIGKILL")
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if not args.params_file.is_file():
+        print(f"bringup: error: parameter file '{args.params_file}' does not exist", file=sys.stderr)
+        return 2
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        print(f"bringup: error: --duration must be a positive number of seconds, got {args.duration}",
+              file=sys.stderr)
+        return 2
+    try:
+        return Bringup(args).run()
+    except FileNotFoundError as exc:
+        print(f"bringup: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
