@@ -75,6 +75,17 @@ class RosPeer:
             time.sleep(0.05)
         return False
 
+    @staticmethod
+    def wait_for_match(publisher, timeout=15.0) -> bool:
+        """Until ``publisher`` is matched with a subscription (the graph alone is not enough:
+        a message published before the endpoints match is lost for a volatile reader)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if publisher.get_subscription_count() > 0:
+                return True
+            time.sleep(0.02)
+        return False
+
     def call(self, srv_type, name, request, timeout=10.0):
         """Call a service and return the response (None on timeout)."""
         client = self.node.create_client(srv_type, name)

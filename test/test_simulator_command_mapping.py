@@ -19,7 +19,7 @@ def test_command_order_follows_joints_parameter_and_is_clipped(nodes, ros_env):
         peer.node.create_subscription(JointState, "/joint_states", states.append, QOS)
         pub = peer.node.create_publisher(Float64MultiArray, "/effort_controller/commands", 10)
         assert wait_until(lambda: states, timeout=20.0), nodes.log_text(sim)
-        assert peer.wait_for_subscriber("/effort_controller/commands")
+        assert peer.wait_for_match(pub)
         # data in [joint3, joint1, joint2] order; joint3 and joint1 beyond their limits
         pub.publish(Float64MultiArray(data=[-55.0, 250.0, 7.5]))
         stamp = lambda m: m.header.stamp.sec * 10**9 + m.header.stamp.nanosec  # noqa: E731

@@ -28,6 +28,7 @@ def test_duplicate_commands_do_not_advance_the_simulator(nodes, ros_env):
     states, answered = [], []
     with RosPeer(ros_env) as peer:
         pub = peer.node.create_publisher(Float64MultiArray, "/effort_controller/commands", 10)
+        assert peer.wait_for_match(pub), nodes.log_text(sim)  # no first command lost
 
         def on_state(msg):
             t = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec

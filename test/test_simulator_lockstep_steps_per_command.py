@@ -33,6 +33,7 @@ def test_each_command_advances_exactly_one_control_period(nodes, ros_env):
         states, wrenches, clocks, efforts = [], [], [], []
         answered = set()
         pub = peer.node.create_publisher(Float64MultiArray, "/effort_controller/commands", 10)
+        assert peer.wait_for_match(pub), nodes.log_text(sim)  # no first command lost
 
         def on_state(msg):
             t = stamp_ns(msg)

@@ -33,7 +33,7 @@ def test_realtime_mode_follows_the_wall_clock_and_the_latest_command(nodes, ros_
         assert 0.85 < rate < 1.15, rate
 
         pub = peer.node.create_publisher(Float64MultiArray, "/effort_controller/commands", 10)
-        assert peer.wait_for_subscriber("/effort_controller/commands")
+        assert peer.wait_for_match(pub)
         for torque in (1.5, -2.5):
             pub.publish(Float64MultiArray(data=[torque, 0.0, 0.0]))
             assert wait_until(lambda: efforts[-1] == [torque, 0.0, 0.0], timeout=3.0), efforts[-1]

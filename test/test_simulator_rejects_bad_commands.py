@@ -22,7 +22,7 @@ def test_bad_commands_are_rejected_and_a_good_one_still_works(nodes, ros_env):
         )
         pub = peer.node.create_publisher(Float64MultiArray, "/effort_controller/commands", 10)
         assert wait_until(lambda: stamps, timeout=20.0), nodes.log_text(sim)
-        assert peer.wait_for_subscriber("/effort_controller/commands")
+        assert peer.wait_for_match(pub)
         for bad in ([0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [float("nan"), 0.0, 0.0], [0.0, float("inf"), 0.0]):
             pub.publish(Float64MultiArray(data=bad))
         time.sleep(0.5)

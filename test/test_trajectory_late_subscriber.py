@@ -22,8 +22,14 @@ def test_late_subscriber_gets_the_sampled_circle(nodes, ros_env):
         assert peer.wait_for_subscriber("/clock"), nodes.log_text(traj)
         msg = Clock()
         msg.clock.sec = 10
-        clock.publish(msg)  # sim time 10 s: the path starts at 10.5 s
-        assert wait_until(lambda: "published 1501 points" in nodes.log_text(traj), timeout=10.0), nodes.log_text(traj)
+
+        def published():
+            # sim time 10 s: the path starts at 10.5 s; re-sent because a first message on a
+            # fresh volatile publisher can be lost while the endpoints are still matching
+            clock.publish(msg)
+            return "published 1501 points" in nodes.log_text(traj)
+
+        assert wait_until(published, timeout=10.0, interval=0.2), nodes.log_text(traj)
         time.sleep(0.5)
         received = []
         peer.node.create_subscription(MultiDOFJointTrajectory, "/idic/reference", received.append, LATCHED)

@@ -28,14 +28,19 @@ def test_start_service_restamps_the_reference(nodes, ros_env):
         assert peer.wait_for_subscriber("/clock")
         msg = Clock()
         msg.clock.sec = 3
-        clock.publish(msg)
-        assert wait_until(lambda: received, timeout=10.0), nodes.log_text(traj)
+
+        def published():
+            clock.publish(msg)  # re-sent: a first message can be lost while endpoints match
+            return received
+
+        assert wait_until(published, timeout=10.0, interval=0.2), nodes.log_text(traj)
         assert stamp(received[-1]) == 3_250_000_000
 
         msg.clock.sec, msg.clock.nanosec = 20, 100_000_000
-        clock.publish(msg)
-        # the node's clock follows /clock: wait until it has 20.1 s, then restart
+
+        # the node's clock follows /clock: once it has 20.1 s, the restart is at 20.35 s
         def restarted():
+            clock.publish(msg)
             r = peer.call(Trigger, "/trajectory/start", Trigger.Request())
             return r if r.success and "20.35" in r.message else None
         response = wait_until(restarted, timeout=10.0)

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import array
 import math
+import signal
 import sys
 import time
 
@@ -509,6 +510,14 @@ class SimulatorNode(Node):
         (logger or self.get_logger()).info(f"summary {fields}")
 
 
+def _ignore_further_sigint():
+    """rclpy's SIGINT handler shuts the context down *and* raises KeyboardInterrupt in the main
+    thread; when the signal lands on a DDS thread the shutdown can be seen first and the
+    pending KeyboardInterrupt would then fire inside destroy_node.  Ignoring SIGINT from here
+    on drops it (SIGTERM and SIGKILL still work)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def main(args=None) -> int:
     try:
         rclpy.init(args=args)
@@ -525,9 +534,16 @@ def main(args=None) -> int:
         node.run(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         interrupted = True
+        _ignore_further_sigint()
     except P.StartupError as exc:
         print(f"{NODE_NAME}: error: {exc}", file=sys.stderr)
         code = 2
+    except Exception:
+        if rclpy.ok():
+            raise
+        # the context was shut down (SIGINT/SIGTERM) while publishing: a normal stop
+        interrupted = True
+        _ignore_further_sigint()
     finally:
         if node is not None:
             node.destroy_node()

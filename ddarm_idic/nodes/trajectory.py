@@ -21,6 +21,7 @@ a controller started later still gets the current path.
 from __future__ import annotations
 
 import math
+import signal
 import sys
 
 import rclpy
@@ -204,6 +205,14 @@ class TrajectoryNode(Node):
             self.publish()
 
 
+def _ignore_further_sigint():
+    """rclpy's SIGINT handler shuts the context down *and* raises KeyboardInterrupt in the main
+    thread; when the signal lands on a DDS thread the shutdown can be seen first and the
+    pending KeyboardInterrupt would then fire inside destroy_node.  Ignoring SIGINT from here
+    on drops it (SIGTERM and SIGKILL still work)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def main(args=None) -> int:
     try:
         rclpy.init(args=args)
@@ -216,7 +225,7 @@ def main(args=None) -> int:
         node = TrajectoryNode()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        _ignore_further_sigint()
     except (P.StartupError, ValueError) as exc:
         print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
         code = 2
