@@ -2,12 +2,16 @@
 
 State in -> torque out with the full IDIC computation (decomposition, h_N, x_Nd',
 x_Nd'', limits and finiteness checks), timed per tick; repeated over the whole
-list of states several times.  Reports median and p99 per repetition.
+list of states several times.  Reports median and p99 per repetition, and the CPU
+time per tick of each repetition (less sensitive than wall time to other processes
+on a shared machine).  The kernels run compiled by numba unless DDARM_IDIC_NO_JIT=1
+(or numba is missing); the JSON says which.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import time
 
 import numpy as np
@@ -17,6 +21,7 @@ from ddarm_idic.core.control_law import TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.scenario import ScenarioConfig, run_scenario
+from ddarm_idic.core.small_linalg import JIT_ENABLED
 
 
 def scenario_states(arm):
@@ -43,6 +48,13 @@ def time_ticks(controller, states):
     return durations / 1e3  # us
 
 
+def _numba_version():
+    try:
+        return importlib.metadata.version("numba")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repetitions", type=int, default=5)
@@ -51,21 +63,27 @@ def main(argv=None):
     states = scenario_states(arm)
     controller = IdicController(arm)
     time_ticks(controller, states[:50])  # warm-up
-    medians, p99s = [], []
+    medians, p99s, cpu = [], [], []
     for _ in range(args.repetitions):
+        cpu_start = time.process_time()
         durations = time_ticks(controller, states)
+        cpu.append((time.process_time() - cpu_start) / len(states) * 1e6)
         medians.append(np.median(durations))
         p99s.append(np.percentile(durations, 99))
     payload = {
         "ticks_per_repetition": len(states),
         "tick_median_us": summary(medians),
         "tick_p99_us": summary(p99s),
+        "tick_cpu_us": summary(cpu),
+        "jit": {"enabled": JIT_ENABLED, "numba": _numba_version() if JIT_ENABLED else None},
         "targets": {"tick_median_us": 50, "tick_p99_us": 150},
     }
     path = write_result("controller_tick", payload)
     print(
-        f"controller tick: median {payload['tick_median_us']['median']:.1f} us, "
-        f"p99 {payload['tick_p99_us']['median']:.1f} us (medians of {args.repetitions} runs) -> {path}"
+        f"controller tick ({'numba' if JIT_ENABLED else 'numpy, no JIT'}): "
+        f"median {payload['tick_median_us']['median']:.1f} us, "
+        f"p99 {payload['tick_p99_us']['median']:.1f} us, cpu {payload['tick_cpu_us']['median']:.1f} us/tick "
+        f"(medians of {args.repetitions} runs) -> {path}"
     )
     return payload
 

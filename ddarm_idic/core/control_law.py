@@ -15,6 +15,7 @@ from .decomposition import (
     extended_inertia,
     extended_jacobian_inverse,
 )
+from .small_linalg import jit, mat_t_vec, mat_vec
 
 
 @dataclass
@@ -73,18 +74,30 @@ def idic_torque(
     ``ets`` must come from :func:`decompose` with W = H (then ``ets.Lambda`` is
     (J H^-1 J^T)^-1).  With B_N = beta_N Lambda_N this equals eq. (23).
     """
-    e = reference.x - x
-    de = reference.dx - ets.dx
-    de_N = dx_Nd - ets.dx_N
-    f_P = (
-        ets.Lambda @ (reference.ddx - ets.h)
-        + gains.Bd @ de
-        + gains.Kd @ e
-        + (1.0 - gains.alpha) * f
+    tau, tau_P, tau_N = idic_torque_arrays(
+        ets.J, ets.H, ets.V, ets.Lambda, ets.h, ets.h_N, ets.dx, ets.dx_N, ets.n,
+        x, reference.x, reference.dx, reference.ddx, dx_Nd, ddx_Nd, f,
+        gains.Bd, gains.Kd, float(gains.alpha), float(gains.beta_N),
     )
-    tau_P = ets.J.T @ f_P
-    tau_N = ets.H @ (ets.V @ (ddx_Nd + gains.beta_N * de_N - ets.h_N))
-    return Torques(tau=tau_P + tau_N + ets.n, tau_P=tau_P, tau_N=tau_N, n=ets.n)
+    return Torques(tau=tau, tau_P=tau_P, tau_N=tau_N, n=ets.n)
+
+
+@jit
+def idic_torque_arrays(
+    J, H, V, Lambda, h, h_N, dx, dx_N, n, x, x_d, dx_d, ddx_d, dx_Nd, ddx_Nd, f, B_d, K_d, alpha, beta_N
+):
+    """The body of :func:`idic_torque` on arrays: (tau, tau_P, tau_N) of eqs. (28), (29), (24).
+
+    Written with the helpers of :mod:`.small_linalg` (``mat_vec(A, x)`` is A x,
+    ``mat_t_vec(A, x)`` is A^T x) so that it runs compiled by numba, or as numpy without it.
+    """
+    e = x_d - x
+    de = dx_d - dx
+    de_N = dx_Nd - dx_N
+    f_P = mat_vec(Lambda, ddx_d - h) + mat_vec(B_d, de) + mat_vec(K_d, e) + (1.0 - alpha) * f
+    tau_P = mat_t_vec(J, f_P)  # (28)
+    tau_N = mat_vec(H, mat_vec(V, ddx_Nd + beta_N * de_N - h_N))  # (29)
+    return tau_P + tau_N + n, tau_P, tau_N  # (24)
 
 
 def extended_impedance_torque(

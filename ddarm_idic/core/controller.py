@@ -12,7 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .control_law import ImpedanceGains, TaskReference, extended_impedance_torque, idic_torque
+from .control_law import (
+    ImpedanceGains,
+    TaskReference,
+    extended_impedance_torque,
+    idic_torque_arrays,
+)
 from .decomposition import decompose
 from .kinematics import jacobian_partial_derivatives
 from .manipulability import (
@@ -21,11 +26,33 @@ from .manipulability import (
     null_acceleration_reference,
     null_velocity_reference_from,
 )
-from .idic_terms import IdicTerms
+from .idic_terms import IdicTerms, idic_terms_arrays
 from .model import ArmModel
+from .small_linalg import jit
 from .terms import robot_terms
 
 WEIGHTINGS = ("inertia", "identity")
+
+
+@jit
+def idic_tick_arrays(
+    M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa,
+    f, x_d, dx_d, ddx_d, B_d, K_d, alpha, beta_N,
+):
+    """One IDIC tick on arrays: :func:`.idic_terms.idic_terms_arrays` (arguments up to kappa,
+    from :meth:`.idic_terms.IdicTerms.pinocchio_terms`) then
+    :func:`.control_law.idic_torque_arrays` (eqs. 28-29), in one compiled call.
+
+    Returns (tau, x, x', e, e', x_N', x_Nd', V, m), tau before the torque limits.
+    """
+    x, J, H, n_torque, Lambda, V, _dV, dx, dx_N, h, h_N, _Lambda_N, m_value, dx_Nd, ddx_Nd = (
+        idic_terms_arrays(M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa)
+    )
+    tau, _tau_P, _tau_N = idic_torque_arrays(
+        J, H, V, Lambda, h, h_N, dx, dx_N, n_torque, x, x_d, dx_d, ddx_d, dx_Nd, ddx_Nd, f,
+        B_d, K_d, alpha, beta_N,
+    )
+    return tau, x, dx, x_d - x, dx_d - dx, dx_N, dx_Nd, V, m_value
 
 
 @dataclass
@@ -86,32 +113,40 @@ class IdicController:
         """
         arm, gains = self.arm, self.gains
         if self.weighting == "inertia":
-            # W = H: the tuned path (same mathematics as decompose + manipulability, tested equal)
-            ets, x, m_value, dx_Nd, ddx_Nd = self._idic_terms.compute(
-                q, dq, self.previous_V, gains.kappa, secondary_task
+            # W = H: the tuned path (same mathematics as decompose + manipulability, tested equal):
+            # Pinocchio, then terms and control law in one compiled call
+            tau, x, dx, e, de, dx_N, dx_Nd, V, m_value = idic_tick_arrays(
+                *self._idic_terms.pinocchio_terms(q, dq, self.previous_V, secondary_task),
+                float(gains.kappa), f, reference.x, reference.dx, reference.ddx,
+                gains.Bd, gains.Kd, float(gains.alpha), float(gains.beta_N),
             )
-            torques = idic_torque(ets, x, reference, dx_Nd, ddx_Nd, f, gains)
+            self.previous_V = V
+            return self._output(tau, x, dx, e, de, dx_N, dx_Nd, m_value, f)
+        terms = robot_terms(arm, q, dq)
+        x, m_value = terms.x, manipulability(terms.J)
+        ets = decompose(terms, self._identity, self._zero, self.previous_V)
+        if secondary_task:
+            grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
+            dx_Nd = null_velocity_reference_from(ets.Lambda_N, ets.V, grad_m, gains.kappa)
+            ddx_Nd = null_acceleration_reference(arm, q, dq, ets.V, gains.kappa)
         else:
-            terms = robot_terms(arm, q, dq)
-            x, m_value = terms.x, manipulability(terms.J)
-            ets = decompose(terms, self._identity, self._zero, self.previous_V)
-            if secondary_task:
-                grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
-                dx_Nd = null_velocity_reference_from(ets.Lambda_N, ets.V, grad_m, gains.kappa)
-                ddx_Nd = null_acceleration_reference(arm, q, dq, ets.V, gains.kappa)
-            else:
-                dx_Nd = ddx_Nd = np.zeros(arm.r)
-            torques = extended_impedance_torque(ets, x, reference, dx_Nd, ddx_Nd, f, gains)
+            dx_Nd = ddx_Nd = np.zeros(arm.r)
+        torques = extended_impedance_torque(ets, x, reference, dx_Nd, ddx_Nd, f, gains)
         self.previous_V = ets.V
-        tau = np.clip(torques.tau, -self.torque_limits, self.torque_limits)
+        return self._output(
+            torques.tau, x, ets.dx, reference.x - x, reference.dx - ets.dx, ets.dx_N, dx_Nd, m_value, f
+        )
+
+    def _output(self, tau, x, dx, e, de, dx_N, dx_Nd, m_value, f) -> ControlOutput:
+        limits = self.torque_limits
         return ControlOutput(
-            tau=tau,
-            tau_unclipped=torques.tau,
+            tau=np.minimum(np.maximum(tau, -limits), limits),  # np.clip, at a third of its cost
+            tau_unclipped=tau,
             x=x,
-            dx=ets.dx,
-            e=reference.x - x,
-            de=reference.dx - ets.dx,
-            dx_N=ets.dx_N,
+            dx=dx,
+            e=e,
+            de=de,
+            dx_N=dx_N,
             dx_Nd=dx_Nd,
             manipulability=m_value,
             f=f,

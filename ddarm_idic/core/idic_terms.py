@@ -2,8 +2,9 @@
 
 Same mathematics as :func:`ddarm_idic.core.decomposition.decompose` plus the null
 references of :mod:`ddarm_idic.core.manipulability`, arranged for speed at 250 Hz:
-one Pinocchio pass for H, n, J, x; one for J'; one for H' (Coriolis); H^-1 from
-Pinocchio; dJ/dq_i from J' along unit velocities; small dense products only.
+one Pinocchio pass for H, n, x and the 6 x n frame Jacobian J6; one for the Coriolis
+matrix (H'); J' and dJ/dq_i from J6 by the serial-chain formulas of
+:mod:`ddarm_idic.core.chain_derivatives`; one frame Jacobian at q + s q' for g'.
 The tests check it against the reference functions.
 
 With W = H (eq. 25):
@@ -17,110 +18,171 @@ With W = H (eq. 25):
     x_Nd'    = kappa Lambda_N^-1 V^T g                                (section 5)
     x_Nd''   = kappa Lambda_N^-1 [V'^T g + V^T g' - Lambda_N' x_Nd'/kappa]
     g'       = (grad m(q + s q') - grad m(q)) / s,  |s q'| = GRADIENT_STEP   (forward difference)
+
+The lines are written once, in :func:`idic_terms_arrays`, with the helpers of
+:mod:`ddarm_idic.core.small_linalg`: compiled by numba when it is importable (and not
+disabled with ``DDARM_IDIC_NO_JIT=1``), else numpy.  The controller runs it and the
+control law in one compiled call (:func:`ddarm_idic.core.controller.idic_tick_arrays`).
+A J J^T, H or Lambda_N that is not positive definite (a singular arm) raises
+``numpy.linalg.LinAlgError``.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
+from .chain_derivatives import (
+    manipulability_gradient,
+    supports_chain_formula,
+    task_jacobian_rate,
+)
 from .decomposition import ExtendedTaskSpace, generalized_cross_product
 from .kinematics import LWA
 from .model import ArmModel
+from .small_linalg import (
+    cholesky,
+    cholesky_inverse,
+    jit,
+    lower_solve,
+    mat_mul,
+    mat_t_mul,
+    mat_t_vec,
+    mat_vec,
+    orthonormal_polar,
+    plus_transpose,
+    spd_inverse,
+)
 
 GRADIENT_STEP = 1e-6  # rad: |s q'| of the forward difference for d/dt grad m
+
+
+def initial_null_reference(J: np.ndarray) -> np.ndarray:
+    """The reference transported into the first V: the generalized cross product for r = 1,
+    else the identity columns of the last r joints (as :func:`.decomposition.null_space_basis`)."""
+    m, n = J.shape
+    r = n - m
+    if r == 1:
+        return np.ascontiguousarray(generalized_cross_product(J)[:, None])
+    return np.ascontiguousarray(np.eye(n)[:, m:])
+
+
+@jit
+def pseudoinverse_and_manipulability(J):
+    """(J^+, m): J^+ = J^T (J J^T)^-1 and m = sqrt(det(J J^T)) = prod diag(L), J J^T = L L^T."""
+    L = cholesky(mat_mul(J, J.T))
+    m_value = 1.0
+    for k in range(L.shape[0]):
+        m_value *= L[k, k]
+    return mat_mul(J.T, cholesky_inverse(L)), m_value
+
+
+@jit
+def idic_terms_arrays(M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa):
+    """The module docstring's lines, from Pinocchio's outputs.
+
+    M: H (Pinocchio 4 fills both triangles of data.M; a test pins it); C: the Coriolis
+    matrix (H' = C + C^T); nle: n; p: the end-effector position (3); J6, J6_ahead: the
+    6 x n LOCAL_WORLD_ALIGNED frame Jacobians at q and at q + step q'; axes: the task
+    axes (int array); V_ref: the basis to transport (n x r).  With ``secondary`` False,
+    x_Nd' = x_Nd'' = 0; with step = 0 (arm at rest) g' = 0.
+    Returns (x, J, H, n, Lambda, V, V', x', x_N', h, h_N, Lambda_N, m, x_Nd', x_Nd'').
+    """
+    H = M.copy()
+    dH = plus_transpose(C)
+    n_torque = nle.copy()
+    x = p[axes]
+    J = J6[axes, :]
+    dJ = task_jacobian_rate(J6, dq, axes)
+    # Lambda = (J H^-1 J^T)^-1 = (Y^T Y)^-1 with H = L L^T, L Y = J^T
+    Y = lower_solve(cholesky(H), J.T)
+    Lambda = spd_inverse(mat_t_mul(Y, Y))
+    J_pinv, m_value = pseudoinverse_and_manipulability(J)
+    PV = V_ref - mat_mul(J_pinv, mat_mul(J, V_ref))
+    V = orthonormal_polar(PV)  # PV (PV^T PV)^-1/2, the closest orthonormal basis of N(J)
+    dV = -mat_mul(J_pinv, mat_mul(dJ, V))
+    HV = mat_mul(H, V)
+    Lambda_N = mat_t_mul(V, HV)
+    Lambda_N_inv = spd_inverse(Lambda_N)
+    dx_N = mat_vec(Lambda_N_inv, mat_t_vec(HV, dq))
+    dLambda_N = plus_transpose(mat_t_mul(dV, HV)) + mat_t_mul(V, mat_mul(dH, V))
+    h_N = mat_vec(
+        Lambda_N_inv,
+        mat_t_vec(dV, mat_vec(H, dq)) + mat_t_vec(V, mat_vec(dH, dq)) - mat_vec(dLambda_N, dx_N),
+    )
+    if secondary:
+        g = manipulability_gradient(J6, axes, J_pinv, m_value)
+        dx_Nd = kappa * mat_vec(Lambda_N_inv, mat_t_vec(V, g))
+        if step > 0.0:
+            J_ahead_pinv, m_ahead = pseudoinverse_and_manipulability(J6_ahead[axes, :])
+            dg = (manipulability_gradient(J6_ahead, axes, J_ahead_pinv, m_ahead) - g) / step
+        else:
+            dg = np.zeros_like(g)
+        ddx_Nd = kappa * mat_vec(
+            Lambda_N_inv, mat_t_vec(dV, g) + mat_t_vec(V, dg) - mat_vec(dLambda_N, dx_Nd / kappa)
+        )
+    else:
+        dx_Nd = np.zeros(V.shape[1])
+        ddx_Nd = np.zeros(V.shape[1])
+    return (
+        x, J, H, n_torque, Lambda, V, dV, mat_vec(J, dq), dx_N, mat_vec(dJ, dq), h_N, Lambda_N,
+        m_value, dx_Nd, ddx_Nd,
+    )
 
 
 class IdicTerms:
     """Workspace for the per-tick IDIC terms of one arm (not thread-safe: one per controller)."""
 
     def __init__(self, arm: ArmModel):
+        if not supports_chain_formula(arm.model):
+            raise ValueError(
+                "IdicTerms needs a serial chain of 1-DoF revolute/prismatic/helical joints "
+                f"(joints: {[j.shortname() for j in arm.model.joints[1:]]})"
+            )
         self.arm = arm
         self.model = arm.model
         self.data = arm.model.createData()
+        # J6 at q + s q' goes into its own data, so data's M, nle, oMf stay those of q
+        self.data_ahead = arm.model.createData()
         self.fid = arm.ee_frame_id
-        self.axes = arm.task_axes
-        n = arm.n
-        self._units = np.eye(n)
-        self._dJ_dq = np.empty((n, arm.m, n))
+        self.axes = np.ascontiguousarray(arm.task_axes, dtype=np.int64)
 
-    def _jacobian_partials(self, q):
-        """dJ/dq_i (n, m, n): J' along the unit velocity e_i."""
-        model, data, fid, axes, out = self.model, self.data, self.fid, self.axes, self._dJ_dq
-        for i in range(model.nv):
-            pin.computeJointJacobiansTimeVariation(model, data, q, self._units[i])
-            out[i] = pin.getFrameJacobianTimeVariation(model, data, fid, LWA)[axes, :]
-        return out
+    def pinocchio_terms(self, q, dq, previous_V, secondary_task=True):
+        """Pinocchio's part of a tick: the arguments of :func:`idic_terms_arrays` but kappa.
 
-    def _gradient(self, J, J_pinv, dJ_dq):
-        """grad m and m: g_i = m tr(dJ/dq_i J^+) (d det A = det A tr(A^-1 dA), A = J J^T)."""
-        m_value = np.sqrt(max(np.linalg.det(J @ J.T), 0.0))
-        n = J.shape[1]
-        return m_value * (dJ_dq.reshape(n, -1) @ J_pinv.T.reshape(-1)), m_value
+        Four Pinocchio calls at q (all terms, frame placement and Jacobian, Coriolis) and,
+        for g', a frame Jacobian at q + s q' in a second data.  M, nle and p are views into
+        this workspace's data: use them before the next call.
+        """
+        model, data, fid = self.model, self.data, self.fid
+        pin.computeAllTerms(model, data, q, dq)  # kinematics, joint Jacobians, H (CRBA), n (NLE)
+        pin.updateFramePlacement(model, data, fid)
+        J6 = pin.getFrameJacobian(model, data, fid, LWA)
+        C = pin.computeCoriolisMatrix(model, data, q, dq)
+        V_ref = initial_null_reference(J6[self.axes]) if previous_V is None else previous_V
+        step, J6_ahead = 0.0, J6
+        if secondary_task:
+            speed = math.sqrt(dq @ dq)
+            if speed > 1e-12:
+                step = GRADIENT_STEP / speed
+                J6_ahead = pin.computeFrameJacobian(model, self.data_ahead, q + step * dq, fid, LWA)
+        return (
+            data.M, C, data.nle, data.oMf[fid].translation, J6, J6_ahead, self.axes, dq, V_ref,
+            step, bool(secondary_task),
+        )
 
     def compute(self, q, dq, previous_V, kappa, secondary_task=True):
         """(ets, x, manipulability, x_Nd', x_Nd'') at (q, q').
 
         ``ets`` holds the fields :func:`ddarm_idic.core.control_law.idic_torque` reads.
         """
-        model, data, fid, axes = self.model, self.data, self.fid, self.axes
-        pin.computeAllTerms(model, data, q, dq)
-        H = np.triu(data.M) + np.triu(data.M, 1).T
-        n_torque = data.nle.copy()
-        pin.updateFramePlacement(model, data, fid)
-        x = data.oMf[fid].translation[axes]
-        J = pin.getFrameJacobian(model, data, fid, LWA)[axes, :]
-        pin.computeJointJacobiansTimeVariation(model, data, q, dq)
-        dJ = pin.getFrameJacobianTimeVariation(model, data, fid, LWA)[axes, :]
-        C = pin.computeCoriolisMatrix(model, data, q, dq)
-        dH = C + C.T
-        H_inv = pin.computeMinverse(model, data, q)
-        H_inv = np.triu(H_inv) + np.triu(H_inv, 1).T
-
-        Lambda = np.linalg.inv(J @ H_inv @ J.T)
-        J_pinv = J.T @ np.linalg.inv(J @ J.T)
-        if previous_V is None:
-            r = J.shape[1] - J.shape[0]
-            reference = (
-                generalized_cross_product(J)[:, None] if r == 1 else np.eye(J.shape[1])[:, -r:]
-            )
-        else:
-            reference = previous_V
-        PV = reference - J_pinv @ (J @ reference)
-        # orthonormalise: PV (PV^T PV)^-1/2 (closest orthonormal basis of N(J))
-        w, U = np.linalg.eigh(PV.T @ PV)
-        V = PV @ (U / np.sqrt(w)) @ U.T
-        dV = -J_pinv @ (dJ @ V)
-        HV = H @ V
-        Lambda_N = V.T @ HV
-        Lambda_N_inv = np.linalg.inv(Lambda_N)
-        dx_N = Lambda_N_inv @ (HV.T @ dq)
-        cross = dV.T @ HV
-        dLambda_N = cross + cross.T + V.T @ dH @ V
-        h_N = Lambda_N_inv @ (dV.T @ (H @ dq) + V.T @ (dH @ dq) - dLambda_N @ dx_N)
-
-        dJ_dq = self._jacobian_partials(q)
-        g, m_value = self._gradient(J, J_pinv, dJ_dq)
-        if secondary_task:
-            dx_Nd = kappa * (Lambda_N_inv @ (V.T @ g))
-            speed = np.sqrt(dq @ dq)
-            if speed > 1e-12:
-                s = GRADIENT_STEP / speed
-                q_ahead = q + s * dq
-                J_ahead = pin.computeFrameJacobian(model, data, q_ahead, fid, LWA)[axes, :]
-                J_ahead_pinv = J_ahead.T @ np.linalg.inv(J_ahead @ J_ahead.T)
-                g_ahead, _ = self._gradient(J_ahead, J_ahead_pinv, self._jacobian_partials(q_ahead))
-                dg = (g_ahead - g) / s
-            else:
-                dg = np.zeros_like(g)
-            ddx_Nd = kappa * (
-                Lambda_N_inv @ (dV.T @ g + V.T @ dg - dLambda_N @ (dx_Nd / kappa))
-            )
-        else:
-            dx_Nd = ddx_Nd = np.zeros(V.shape[1])
-
+        x, J, H, n_torque, Lambda, V, dV, dx, dx_N, h, h_N, Lambda_N, m_value, dx_Nd, ddx_Nd = (
+            idic_terms_arrays(*self.pinocchio_terms(q, dq, previous_V, secondary_task), float(kappa))
+        )
         ets = ExtendedTaskSpace(
-            J=J, V=V, dV=dV, dx=J @ dq, dx_N=dx_N, h=dJ @ dq, h_N=h_N, H=H, n=n_torque,
+            J=J, V=V, dV=dV, dx=dx, dx_N=dx_N, h=h, h_N=h_N, H=H, n=n_torque,
             Lambda=Lambda, Lambda_N=Lambda_N, W=H,
         )
         return ets, x, m_value, dx_Nd, ddx_Nd
