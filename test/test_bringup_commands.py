@@ -12,14 +12,14 @@ from ddarm_idic.tools import bringup
 
 def args(**kw):
     base = dict(params_file=CONFIG, mode="lockstep", duration=None, record=None, out=None,
-                sigint_timeout=3.0, sigterm_timeout=1.5)
+                sigint_timeout=3.0, sigterm_timeout=1.5, match_timeout=30.0)
     base.update(kw)
     return argparse.Namespace(**base)
 
 
 def test_lockstep_plan_with_duration():
     plan = dict(bringup.Bringup(args(duration=6.6)).commands(Path("/opt/bin")))
-    assert list(plan) == ["trajectory", "idic_controller", "simulator"]
+    assert list(plan) == ["trajectory", "simulator", "idic_controller"]
     for name, cmd in plan.items():
         assert cmd[:4] == [f"/opt/bin/{name}", "--ros-args", "--params-file", str(CONFIG)]
     assert plan["simulator"][4:] == ["-p", "mode:=lockstep", "-p", "duration:=6.6"]
@@ -28,7 +28,7 @@ def test_lockstep_plan_with_duration():
 
 def test_realtime_plan_uses_the_timer_controller_and_a_float_duration():
     plan = dict(bringup.Bringup(args(mode="realtime", duration=6, record="/tmp/bag")).commands(Path("/b")))
-    assert list(plan) == ["recorder", "trajectory", "idic_controller", "simulator"]
+    assert list(plan) == ["recorder", "trajectory", "simulator", "idic_controller"]
     assert plan["idic_controller"][4:] == ["-p", "mode:=timer"]
     assert plan["simulator"][4:] == ["-p", "mode:=realtime", "-p", "duration:=6.0"]  # a double
     assert plan["recorder"][4:] == ["-p", "output:=/tmp/bag"]

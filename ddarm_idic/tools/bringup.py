@@ -1,7 +1,9 @@
 """`bringup`: start the ddarm_idic nodes as separate processes and stop them all cleanly.
 
-Starts ``trajectory``, ``idic_controller`` and ``simulator`` (and ``recorder`` with
-``--record PATH``), each with ``--ros-args --params-file CONFIG``:
+Starts ``trajectory``, ``simulator`` and ``idic_controller`` (and first ``recorder``
+with ``--record PATH``), each with ``--ros-args --params-file CONFIG``; the controller
+last, once bringup has seen the reference (so the path is stamped from t = 0 of the
+paused lockstep simulator and the controller has it from its first tick):
 
 * ``--mode lockstep`` (default): simulator and controller in lockstep;
   ``--mode realtime``: simulator ``mode:=realtime``, controller ``mode:=timer``.
@@ -196,6 +198,7 @@ class Metrics:
             "path_midpoint_time_s": midpoint / NS if midpoint is not None else None,
             "contact_force_at_path_midpoint_N": force_midpoint,
             "task_error_messages": len(errors),
+            "first_task_error_time_s": errors[0][0] / NS if errors else None,
             "contact_force_messages": len(forces),
         }
 
@@ -233,22 +236,44 @@ class Bringup:
         if a.record:
             cmds.append(("recorder", base("recorder") + ["-p", f"output:={a.record}"]))
         cmds.append(("trajectory", base("trajectory")))
-        cmds.append(
-            ("idic_controller", base("idic_controller") + ["-p", f"mode:={'lockstep' if lockstep else 'timer'}"])
-        )
         sim = base("simulator") + ["-p", f"mode:={a.mode}"]
         if a.duration is not None:
             sim += ["-p", f"duration:={float(a.duration)!r}"]
         cmds.append(("simulator", sim))
+        cmds.append(
+            ("idic_controller", base("idic_controller") + ["-p", f"mode:={'lockstep' if lockstep else 'timer'}"])
+        )
         return cmds
 
     def start(self, bin_dir: Path):
+        """Start the nodes: recorder, trajectory, simulator, then the controller.
+
+        In lockstep nothing moves before the controller's first command, so the simulator
+        sits at t = 0 re-publishing /clock until then: the trajectory node sees t = 0 and
+        stamps the path start at exactly start_delay, and bringup waits until it sees that
+        reference before starting the controller, which then has the path from its first
+        tick.  Returns False when a signal or a dead child interrupted the wait.
+        """
         for name, cmd in self.commands(bin_dir):
+            if name == "idic_controller" and not self.wait_for_reference():
+                return False
             child = Child(name, cmd, self.env, capture=(name == "simulator"))
             self.children.append(child)
             if name == "simulator":
                 self.simulator = child
             self.say(f"started {name} (pid {child.pid})")
+        return True
+
+    def wait_for_reference(self) -> bool:
+        deadline = time.monotonic() + self.args.match_timeout
+        while time.monotonic() < deadline:
+            if self.metrics.reference is not None:
+                return True
+            if self.signals or any(c.poll() is not None for c in self.children):
+                return False
+            self.executor.spin_once(timeout_sec=0.05)
+        self.say(f"no /idic/reference after {self.args.match_timeout:g} s; starting the controller anyway")
+        return True
 
     def say(self, text):
         print(f"[bringup] {text}", flush=True)
@@ -434,6 +459,8 @@ def build_parser():
                         help="also start the recorder writing the bag to PATH")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help="write metrics_nodes.json into DIR")
+    parser.add_argument("--match-timeout", type=float, default=30.0,
+                        help="s to wait for /idic/reference before starting the controller anyway")
     parser.add_argument("--sigint-timeout", type=float, default=3.0,
                         help="s to wait after SIGINT before SIGTERM (the recorder gets 4x)")
     parser.add_argument("--sigterm-timeout", type=float, default=1.5,
