@@ -16,6 +16,8 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	$(VENV)/bin/pip install --quiet --upgrade "pip>=24"
 	$(VENV)/bin/pip install --quiet -r requirements.txt
 	$(VENV)/bin/pip install --quiet --no-deps --no-build-isolation -e .
+	# compile the numba kernels of the controller tick once (cached on disk, ~10 s)
+	$(PY) -m ddarm_idic.core.jit_warmup
 	touch $(STAMP)
 
 test: $(STAMP)
