@@ -54,3 +54,17 @@ trajectory:
     clockwise: false
     start_delay: 0.5               # s from (re)start to the path's start time
     sample_rate: 250.0             # Hz of the points in /idic/reference
+
+recorder:
+  ros__parameters:
+    use_sim_time: true             # bag timestamps = receive time on the sim clock
+    output: ""                     # bag folder to create; empty: ./rosbag2_YYYY_MM_DD-HH_MM_SS
+    storage: mcap                  # mcap | sqlite3
+    topics: [/joint_states, /ft_sensor/wrench, /effort_controller/commands, /idic/reference,
+             /idic/task_error, /idic/null_velocity, /idic/null_velocity_reference,
+             /idic/manipulability, /idic/contact_force, /clock]
+    history: keep_last             # keep_last (publishers never wait) | keep_all (they block)
+    queue_depth: 100000            # messages per topic the DDS reader buffers
+    max_batch: 5000                # messages taken from one topic per drain round
+    discovery_period: 0.5          # s between graph looks for topics without a subscription
+    report_period: 0.0             # s between progress lines; 0: only the summary at the end
