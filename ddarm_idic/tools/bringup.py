@@ -31,6 +31,7 @@ Executables: the directory bringup itself lives in (``.venv/bin`` in the venv,
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import math
 import os
@@ -89,7 +90,7 @@ class Child:
         self.name = name
         self.cmd = cmd
         self.capture = capture
-        self.lines = []
+        self.lines = collections.deque(maxlen=2000)  # the summary is among the last lines
         self.proc = subprocess.Popen(
             cmd,
             env=env,
@@ -104,11 +105,16 @@ class Child:
             self.reader.start()
 
     def _echo(self):
+        # keep reading whatever happens to our own stdout (a closed pipe, a full disk):
+        # a child whose output pipe fills up would block in its logging
         for raw in self.proc.stdout:
             line = raw.decode(errors="replace")
             self.lines.append(line)
-            sys.stdout.write(line)
-            sys.stdout.flush()
+            try:
+                sys.stdout.write(line)
+                sys.stdout.flush()
+            except (OSError, ValueError):
+                pass
 
     @property
     def pid(self):
