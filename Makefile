@@ -23,8 +23,13 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 test: $(STAMP)
 	$(PY) -m pytest -ra
 
+# The paper scenario recorded to $(OUT)/bag (MCAP), then Fig. 3 and metrics.json from the bag.
+# The recorder never overwrites a bag: the previous demo's bag is removed first.
 demo: $(STAMP)
-	$(VENV)/bin/bringup --mode lockstep --duration 6.6 --out $(OUT)
+	mkdir -p $(OUT) && rm -rf $(OUT)/bag
+	$(VENV)/bin/bringup --mode lockstep --duration 6.6 --record $(OUT)/bag --out $(OUT)
+	$(VENV)/bin/analyze $(OUT)/bag --out $(OUT)
+	@echo "demo output in $(OUT)/: bag $(OUT)/bag, Fig. 3 $(OUT)/fig3.png (panels $(OUT)/fig3[a-f]_*.png), metrics $(OUT)/metrics.json (from the bag) and $(OUT)/metrics_nodes.json (bringup)"
 
 bench: $(STAMP)
 	$(PY) -m bench.run_all

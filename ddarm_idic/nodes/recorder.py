@@ -225,6 +225,7 @@ class BagRecorder(Node):
         self.writer = None
         self.error = None
         self._busy = 0.0  # s the drain thread spent taking and writing (throughput figure)
+        self._first_take = self._last_take = None  # perf_counter of the first / last batch
         self._opened = threading.Event()
         self._thread = threading.Thread(target=self._run, name="recorder-drain")
 
@@ -496,8 +497,11 @@ class BagRecorder(Node):
                     write(connection, stamp, data)
                 record.written += len(batch)
             if took:
-                self._busy += time.perf_counter() - started
-                started = time.perf_counter()
+                now = time.perf_counter()
+                self._busy += now - started
+                if self._first_take is None:
+                    self._first_take = started
+                self._last_take = started = now
             if until is None or not took or time.monotonic() > until:
                 return
 
@@ -516,6 +520,7 @@ class BagRecorder(Node):
             "written": sum(t["written"] for t in topics.values()),
             "lost": sum(t["lost"] for t in topics.values()),
             "busy_seconds": round(self._busy, 3),
+            "active_seconds": round(self._last_take - self._first_take, 3) if self._first_take else 0.0,
         }
 
     def _close(self):
@@ -539,7 +544,8 @@ class BagRecorder(Node):
             lines.append(f"  no messages: {', '.join(summary['not_recorded'])}")
         if summary["busy_seconds"] > 0:
             lines.append(f"  {summary['written'] / summary['busy_seconds']:.0f} msgs/s while busy "
-                         f"({summary['busy_seconds']:.2f} s taking and writing)")
+                         f"({summary['busy_seconds']:.2f} s taking and writing in "
+                         f"{summary['active_seconds']:.2f} s from the first to the last message)")
         self._say("info", "\n".join(lines))
         if summary["lost"] or summary["written"] != summary["received"]:
             self._say("warning", 
