@@ -32,16 +32,16 @@ idic_controller:
     joints: [joint1, joint2, joint3]
     base_frame: base_link
     mode: lockstep                 # lockstep (one tick per state tick) | timer (real arms)
-    control_rate: 250.0
-    alpha: 0.8                     # eq. 30
-    Bd: [60.0, 0.0, 0.0, 60.0]     # m x m, row-major (eq. 30)
-    Kd: [900.0, 0.0, 0.0, 900.0]   # m x m, row-major (eq. 30)
+    control_rate: 250.0            # Hz: lockstep tick period, timer rate
+    alpha: 0.8                     # eq. 30, 0 < alpha <= 1
+    Bd: [60.0, 0.0, 0.0, 60.0]     # m x m, row-major, or m values = diagonal (eq. 30); SPD
+    Kd: [900.0, 0.0, 0.0, 900.0]   # m x m, row-major, or m values = diagonal (eq. 30); SPD
     beta_N: 20.0                   # section 5
-    kappa: 100.0                   # section 5
+    kappa: 100.0                   # section 5; 0: null motion only damped
     weighting: inertia             # inertia (W = H: IDIC) | identity
-    torque_limits: [200.0, 100.0, 40.0]
-    state_timeout: 0.1             # s of wall time without a JointState: safe command
-    use_force_feedback: true
+    torque_limits: [200.0, 100.0, 40.0]  # N m, joints order, <= URDF effort limits
+    state_timeout: 0.1             # s of wall time without a valid JointState: zero torque
+    use_force_feedback: true       # false: f = 0, no waiting for the wrench
 
 trajectory:
   ros__parameters:

@@ -1,0 +1,201 @@
+"""Test-process side of the idic_controller node tests (no tests here; imported by them).
+
+:class:`FakeArm` is a tiny rclpy node on the test's own ROS_DOMAIN_ID that plays the
+simulator: it publishes tick states (and wrenches, references) as the lockstep
+protocol of docs/interfaces.md does, collects what the controller publishes, and
+talks to the controller's standard parameter services.  :func:`expected_controller`
+builds the core IdicController with the gains of config/ddarm_idic.yaml, so a test
+computes the torque it expects independently of the node.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import rclpy
+import yaml
+from geometry_msgs.msg import Transform, Twist, WrenchStamped
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+from conftest import CONFIG
+from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.controller import IdicController
+from ddarm_idic.core.model import load_arm_model
+
+JOINTS = ["joint1", "joint2", "joint3"]
+PERIOD_NS = 4_000_000  # 250 Hz
+#: A bent configuration near the paper's start (x ~ (0.2, 0)) and a nonzero velocity.
+Q0 = np.array([1.4265, -2.1990, -1.1685])
+DQ0 = np.array([0.3, -0.2, 0.5])
+
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+
+def controller_config() -> dict:
+    return yaml.safe_load(CONFIG.read_text())["idic_controller"]["ros__parameters"]
+
+
+def expected_controller(**overrides) -> IdicController:
+    """The core controller with the YAML's gains (``overrides`` replace ImpedanceGains fields)."""
+    cfg = controller_config()
+    arm = load_arm_model(None, cfg["ee_frame"], cfg["task_axes"], cfg["gravity"])
+    values = dict(
+        alpha=cfg["alpha"],
+        Bd=np.array(cfg["Bd"]).reshape(2, 2),
+        Kd=np.array(cfg["Kd"]).reshape(2, 2),
+        beta_N=cfg["beta_N"],
+        kappa=cfg["kappa"],
+    )
+    values.update(overrides)
+    return IdicController(
+        arm, ImpedanceGains(**values), cfg["weighting"], np.array(cfg["torque_limits"], dtype=float)
+    )
+
+
+def set_stamp(header, ns):
+    header.stamp.sec, header.stamp.nanosec = divmod(int(ns), 1_000_000_000)
+
+
+class FakeArm:
+    """Plays the simulator (and the trajectory node) for one controller under test."""
+
+    def __init__(self, env, name="fake_arm"):
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        node = self.node
+        self.state_pub = node.create_publisher(JointState, "/joint_states", RELIABLE)
+        self.wrench_pub = node.create_publisher(WrenchStamped, "/ft_sensor/wrench", RELIABLE)
+        self.reference_pub = node.create_publisher(MultiDOFJointTrajectory, "/idic/reference", LATCHED)
+        self.commands = []  # (steady time, [torques])
+        self.contact_forces = []  # WrenchStamped from /idic/contact_force
+        self.command_sub = node.create_subscription(
+            Float64MultiArray, "/effort_controller/commands",
+            lambda msg: self.commands.append((time.monotonic(), list(msg.data))), RELIABLE,
+        )
+        node.create_subscription(
+            WrenchStamped, "/idic/contact_force", self.contact_forces.append, RELIABLE
+        )
+        self.parameters = AsyncParameterClient(node, "idic_controller")
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    # ---------------------------------------------------------------- spinning
+
+    def spin_for(self, seconds):
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=min(0.01, max(0.0, deadline - time.monotonic())))
+
+    def spin_until(self, predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.01)
+        return bool(predicate())
+
+    def wait_for_controller(self, timeout=60.0, wrench=True):
+        """Until the controller's subscriptions and command publisher are matched with ours."""
+        ok = self.spin_until(
+            lambda: self.state_pub.get_subscription_count() > 0
+            and (not wrench or self.wrench_pub.get_subscription_count() > 0)
+            and self.command_sub.get_publisher_count() > 0,
+            timeout,
+        )
+        assert ok, "the controller did not come up (subscriptions/publisher not matched)"
+        # the controller sees our wrench publisher only once discovery has matched it, too
+        self.spin_for(0.3)
+
+    # ---------------------------------------------------------------- publishing
+
+    def publish_state(self, stamp_ns, q, dq, names=JOINTS, effort=None):
+        msg = JointState()
+        set_stamp(msg.header, stamp_ns)
+        msg.name = list(names)
+        msg.position = [float(v) for v in q]
+        msg.velocity = [float(v) for v in dq]
+        msg.effort = [float(v) for v in (effort if effort is not None else [0.0] * len(names))]
+        self.state_pub.publish(msg)
+
+    def publish_wrench(self, stamp_ns, force, frame_id="ee_link"):
+        msg = WrenchStamped()
+        set_stamp(msg.header, stamp_ns)
+        msg.header.frame_id = frame_id
+        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(v) for v in force)
+        self.wrench_pub.publish(msg)
+
+    def tick(self, stamp_ns, q, dq, names=JOINTS, force=None, frame_id="ee_link", timeout=10.0):
+        """Publish a tick (wrench first, then the state) and return the command it produced.
+
+        Like the simulator, it re-publishes the tick every 0.2 s until a command arrives.
+        """
+        count = len(self.commands)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if force is not None:
+                self.publish_wrench(stamp_ns, force, frame_id)
+            self.publish_state(stamp_ns, q, dq, names)
+            if self.spin_until(lambda: len(self.commands) > count, 0.2):
+                return self.commands[count][1]
+        raise AssertionError(f"no command for the tick stamped {stamp_ns} ns within {timeout} s")
+
+    def no_command_for(self, seconds) -> bool:
+        count = len(self.commands)
+        self.spin_for(seconds)
+        return len(self.commands) == count
+
+    def publish_reference(self, start_ns, times, positions, velocities, accelerations, frame_id="base_link"):
+        msg = MultiDOFJointTrajectory()
+        set_stamp(msg.header, start_ns)
+        msg.header.frame_id = frame_id
+        msg.joint_names = ["ee"]
+        for t, p, v, a in zip(times, positions, velocities, accelerations):
+            point = MultiDOFJointTrajectoryPoint()
+            tr = Transform()
+            tr.translation.x, tr.translation.y = float(p[0]), float(p[1])
+            tr.rotation.w = 1.0
+            vel, acc = Twist(), Twist()
+            vel.linear.x, vel.linear.y = float(v[0]), float(v[1])
+            acc.linear.x, acc.linear.y = float(a[0]), float(a[1])
+            point.transforms, point.velocities, point.accelerations = [tr], [vel], [acc]
+            point.time_from_start.sec, point.time_from_start.nanosec = divmod(
+                int(round(t * 1e9)), 1_000_000_000
+            )
+            msg.points.append(point)
+        self.reference_pub.publish(msg)
+
+    # ---------------------------------------------------------------- parameters
+
+    def _wait(self, future, timeout=10.0):
+        assert self.spin_until(future.done, timeout), "parameter service call timed out"
+        return future.result()
+
+    def set_parameters(self, **values):
+        """[(successful, reason)] for each name=value, set through the SetParameters service."""
+        assert self.parameters.wait_for_services(timeout_sec=10.0), "no parameter services"
+        params = [Parameter(name, value=value) for name, value in values.items()]
+        response = self._wait(self.parameters.set_parameters(params))
+        return [(r.successful, r.reason) for r in response.results]
+
+    def get_parameters(self, *names):
+        assert self.parameters.wait_for_services(timeout_sec=10.0), "no parameter services"
+        response = self._wait(self.parameters.get_parameters(list(names)))
+        return [parameter_value_to_python(value) for value in response.values]

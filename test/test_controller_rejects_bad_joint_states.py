@@ -1,0 +1,51 @@
+"""Malformed or non-finite JointStates are rejected with a logged reason and give no command;
+the next valid state is controlled from normally."""
+
+import math
+
+import numpy as np
+
+from conftest import wait_until
+from test_controller_harness import DQ0, JOINTS, PERIOD_NS, Q0, FakeArm, expected_controller
+from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.kinematics import end_effector_position
+
+NAN, INF = math.nan, math.inf
+
+# (names, position, velocity, text expected in the log)
+BAD_STATES = [
+    (JOINTS, [Q0[0], NAN, Q0[2]], DQ0, "non-finite"),
+    (JOINTS, Q0, [0.0, INF, 0.0], "non-finite"),
+    (["joint1", "joint2"], Q0[:2], DQ0[:2], "missing joint"),
+    (["joint1", "joint2", "joint2"], Q0, DQ0, "duplicated joint name"),
+    (["joint1", "joint2", "joint3", "gripper"], [*Q0, 0.0], [*DQ0, 0.0], "unknown joint name"),
+    (JOINTS, Q0[:2], DQ0, "2 positions for 3 names"),
+    (JOINTS, Q0, [], "empty velocity"),
+    (JOINTS, Q0, DQ0[:2], "2 velocities for 3 names"),
+]
+
+
+def test_bad_joint_states_are_rejected_and_never_become_torque(nodes, ros_env):
+    ctl = nodes.start("idic_controller", "-p", "state_timeout:=30.0", "-p", "use_force_feedback:=false")
+    arm = FakeArm(ros_env)
+    try:
+        arm.wait_for_controller(wrench=False)
+        core = expected_controller()
+        zero = np.zeros(2)
+        hold = TaskReference(end_effector_position(core.arm, Q0), zero, zero)
+        np.testing.assert_allclose(
+            arm.tick(0, Q0, DQ0), core.compute(Q0, DQ0, zero, hold, False).tau, rtol=0, atol=1e-9
+        )
+        for k, (names, q, dq, why) in enumerate(BAD_STATES, start=1):
+            arm.publish_state(k * PERIOD_NS, q, dq, names=names)
+            assert arm.no_command_for(0.3), f"a command came from a bad state ({why})"
+            assert wait_until(lambda: why in nodes.log_text(ctl), 5.0), f"no log line saying '{why}'"
+        # the next valid state (the hold point is still the first state's end-effector position)
+        q1, dq1 = Q0 + 0.05, -DQ0
+        stamp = (len(BAD_STATES) + 1) * PERIOD_NS
+        cmd = arm.tick(stamp, q1, dq1)
+        np.testing.assert_allclose(cmd, core.compute(q1, dq1, zero, hold, False).tau, rtol=0, atol=1e-9)
+        assert all(np.all(np.isfinite(c)) for _, c in arm.commands)
+    finally:
+        arm.close()
+    assert nodes.stop(ctl) == 0
