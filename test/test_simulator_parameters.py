@@ -17,7 +17,9 @@ def test_runtime_parameter_validation(nodes, ros_env):
         results = peer.set_parameters("simulator", {"mode": "realtime"})
         assert not results[0].successful and "read-only" in results[0].reason
         results = peer.set_parameters("simulator", {"wall_position": float("nan")})
-        assert not results[0].successful and "finite" in results[0].reason
+        # rejected by the range (if wall_position has one) or by the finiteness check
+        assert not results[0].successful
+        assert "finite" in results[0].reason or "out of range" in results[0].reason
         assert peer.get_parameters(
             "simulator", ["on_lockstep_timeout", "lockstep_timeout", "mode", "wall_position"]
         ) == ["wait", 1.0, "lockstep", 0.65]
