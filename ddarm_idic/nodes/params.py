@@ -14,6 +14,9 @@
   ``use_sim_time``, pass), runs per-parameter checks and an optional cross-check on
   the merged values, rejects with a reason, and calls ``on_applied`` from the
   post-set callback, i.e. after the new values are stored.
+* :func:`report_unknown_overrides` warns at start-up about parameter overrides
+  (params file, ``-p``) that name no declared parameter: a misspelt name would
+  otherwise be silently ignored.
 * :func:`stamp_to_ns`, :func:`set_stamp`, :func:`ns_to_stamp`,
   :func:`ns_to_duration`, :func:`duration_to_ns`: integer-nanosecond time, the
   unit of the lockstep protocol (t_k = k * dt exactly).
@@ -255,6 +258,25 @@ def joint_order(arm: ArmModel, joints: Sequence[str]) -> np.ndarray:
         raise ModelError(f"joints must list every URDF joint; missing {missing}")
     model = arm.model
     return np.array([model.joints[model.getJointId(name)].idx_v for name in joints], dtype=int)
+
+
+# --------------------------------------------------------------------------- overrides
+
+
+def unknown_overrides(node) -> list:
+    """Names in the node's parameter overrides (params file, command line) it did not declare."""
+    overrides = getattr(node, "_parameter_overrides", None) or {}  # rclpy has no public getter
+    return sorted(name for name in overrides if not node.has_parameter(name))
+
+
+def report_unknown_overrides(node) -> list:
+    """Warn once about overrides naming no parameter (call after declaring all); return them."""
+    unknown = unknown_overrides(node)
+    if unknown:
+        node.get_logger().warning(
+            f"unknown parameter(s) {unknown} in the parameter overrides are ignored (misspelt?)"
+        )
+    return unknown
 
 
 # --------------------------------------------------------------------------- validation

@@ -55,6 +55,7 @@ from rclpy.task import Future
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Writer
 
+from ddarm_idic.nodes.params import report_unknown_overrides
 from ddarm_idic.tools.bagfile import (
     BAG_VERSION,
     STORAGE_PLUGINS,
@@ -205,6 +206,7 @@ class BagRecorder(Node):
         self._declare_parameters()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set)
+        report_unknown_overrides(self)
         output = self.get_parameter("output").value
         try:
             self.bag_path = check_output_path(output) if output else default_bag_path()

@@ -91,6 +91,7 @@ class SimulatorNode(Node):
         why = self._cross_check(self.validation.current_values())
         if why:
             raise P.StartupError(why)
+        P.report_unknown_overrides(self)
 
         get = lambda name: self.get_parameter(name).value  # noqa: E731
         self.integration_rate = get("integration_rate")
@@ -191,7 +192,7 @@ class SimulatorNode(Node):
           "explicit q0 (rad, model joint order); empty: optimum at initial_ee_position",
           read_only=True)
         d(self, "wall_enabled", True, "whether the wall exists")
-        d(self, "wall_position", 0.65, "wall surface: x (along the first task axis) in m")
+        d(self, "wall_position", 0.65, "wall surface: x (along the first task axis) in m, [-1000, 1000]")
         d(self, "wall_stiffness", 200000.0, "wall contact stiffness K_e (N/m)",
           floating_point_range=P.float_range(0.0, 1.0e9))
         d(self, "wrench_frame", "ee_link",
@@ -213,7 +214,8 @@ class SimulatorNode(Node):
             "initial_joint_positions": lambda v: None
             if len(v) == 0
             else P.length(arm_n, P.finite)(v),
-            "wall_position": P.finite,
+            # bounded: a wall at -1e300 m would push K_e * 1e300 N (inf, then NaN) on the arm
+            "wall_position": P.in_range(-1000.0, 1000.0),
             "wall_stiffness": P.non_negative,
             "wrench_frame": lambda v: None
             if self.arm.model.existFrame(v)

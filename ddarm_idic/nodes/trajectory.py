@@ -90,11 +90,11 @@ class TrajectoryNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         d = P.declare
         d(self, "frame_id", "base_link", "frame the path points are expressed in")
-        d(self, "center", [0.45, 0.0], "circle centre (x, y) in m")
+        d(self, "center", [0.45, 0.0], "circle centre (x, y) in m, each in [-1000, 1000]")
         d(self, "radius", 0.25, "circle radius in m", floating_point_range=P.float_range(1e-6, 100.0))
         d(self, "duration", 6.0, "s for one turn (quintic rest-to-rest timing)",
           floating_point_range=P.float_range(1e-3, 1e5))
-        d(self, "start_angle", math.pi, "angle of the start point about the centre (rad)")
+        d(self, "start_angle", math.pi, "angle of the start point about the centre (rad), [-1000, 1000]")
         d(self, "clockwise", False, "direction of the turn seen from +z")
         d(self, "start_delay", 0.5, "s from a (re)start to the path's start time",
           floating_point_range=P.float_range(0.0, 1e5))
@@ -104,10 +104,11 @@ class TrajectoryNode(Node):
             self,
             {
                 "frame_id": lambda v: None if v else "must not be empty",
-                "center": P.length(2, P.finite),
+                # bounded: beyond them the path is meaningless (1e300 rad has no phase left)
+                "center": P.length(2, P.in_range(-1000.0, 1000.0)),
                 "radius": P.positive,
                 "duration": P.positive,
-                "start_angle": P.finite,
+                "start_angle": P.in_range(-1000.0, 1000.0),
                 "start_delay": P.non_negative,
                 "sample_rate": P.positive,
             },
@@ -118,6 +119,7 @@ class TrajectoryNode(Node):
         why = self._cross_check(self.validation.current_values())
         if why:
             raise P.StartupError(why)
+        P.report_unknown_overrides(self)
         self.path = self._path()
         self.start_ns = None  # path start time, None until the first (re)start
         self.publisher = self.create_publisher(MultiDOFJointTrajectory, "/idic/reference", REFERENCE_QOS)

@@ -1,0 +1,37 @@
+"""Every idic_controller parameter fuzzed through set_parameters (wrong types, unset, negative,
+zero, huge, non-finite, wrong lengths) while it controls a lockstep arm: the node stays up, bad
+values are rejected with a reason and the old value stays in force, and its commands stay finite
+and within the torque limits. See test/param_fuzz.py."""
+
+import numpy as np
+
+from conftest import wait_until
+from param_fuzz import fuzz_node
+from rclpy_peer import RosPeer
+from std_msgs.msg import Float64MultiArray
+
+#: Values the controller takes (everything else fuzzed must be rejected).
+ACCEPTED = {
+    "kappa": {"zero"},  # [0, 1e9]: 0 = null motion only damped
+    "use_force_feedback": {"flipped"},
+}
+LIMITS = np.array([200.0, 100.0, 40.0])
+
+
+def test_controller_survives_parameter_fuzzing(nodes, ros_env):
+    sim = nodes.start("simulator")
+    ctl = nodes.start("idic_controller")
+    with RosPeer(ros_env) as peer:
+        commands = []
+        peer.node.create_subscription(
+            Float64MultiArray, "/effort_controller/commands", lambda m: commands.append(list(m.data)), 100)
+        assert wait_until(lambda: len(commands) > 20, timeout=60.0), nodes.log_text(ctl)
+        outcomes = fuzz_node(peer, "idic_controller", ACCEPTED)
+        assert ("Bd", "length: one more") in outcomes and ("torque_limits", "inf") in outcomes
+        before = len(commands)
+        assert wait_until(lambda: len(commands) > before + 20, timeout=30.0), "control stopped"
+    tau = np.array(commands)
+    assert np.isfinite(tau).all()
+    assert (np.abs(tau) <= LIMITS + 1e-9).all()
+    assert ctl.poll() is None and sim.poll() is None, nodes.log_text(ctl)
+    assert "Traceback" not in nodes.log_text(ctl) + nodes.log_text(sim)
