@@ -260,8 +260,18 @@ class Bringup:
         reference before starting the controller, which then has the path from its first
         tick.  Returns False when a signal or a dead child interrupted the wait.
         """
-        for name, cmd in self.commands(bin_dir):
-            if name == "idic_controller" and not self.wait_for_reference():
+        commands = self.commands(bin_dir)
+        realtime = self.args.mode != "lockstep"
+        if realtime:
+            # a real-time simulator does not wait for anybody: start it only once the controller
+            # is up (its warm-up takes seconds), so that the path (stamped from the simulator's
+            # first /clock) and the controller's first tick start together
+            order = {"simulator": 2, "idic_controller": 1}
+            commands.sort(key=lambda nc: order.get(nc[0], 0))
+        for name, cmd in commands:
+            if name == "idic_controller" and not realtime and not self.wait_for_reference():
+                return False
+            if name == "simulator" and realtime and not self.wait_for_controller():
                 return False
             child = Child(name, cmd, self.env, capture=(name == "simulator"))
             self.children.append(child)
@@ -279,6 +289,19 @@ class Bringup:
                 return False
             self.executor.spin_once(timeout_sec=0.05)
         self.say(f"no /idic/reference after {self.args.match_timeout:g} s; starting the controller anyway")
+        return True
+
+    def wait_for_controller(self) -> bool:
+        """Realtime mode: wait until the controller publishes commands (its set-up is done)."""
+        deadline = time.monotonic() + self.args.match_timeout
+        while time.monotonic() < deadline:
+            if self.node.count_publishers("/effort_controller/commands") > 0:
+                self.say("controller ready")
+                return True
+            if self.signals or any(c.poll() is not None for c in self.children):
+                return False
+            self.executor.spin_once(timeout_sec=0.05)
+        self.say(f"no controller after {self.args.match_timeout:g} s; starting the simulator anyway")
         return True
 
     def say(self, text):
