@@ -367,10 +367,69 @@ class Bringup:
         self.executor.add_node(self.node)
 
     def _on_reference(self, msg):
+        first = self.metrics.reference is None
         self.metrics.on_reference(msg)
         stamp = msg.header.stamp
-        self.say(f"reference seen: {len(msg.points)} points, start time "
-                 f"{stamp.sec + stamp.nanosec * 1e-9:.3f} s")
+        start = stamp.sec + stamp.nanosec * 1e-9
+        self.say(f"reference seen: {len(msg.points)} points, start time {start:.3f} s")
+        if first and self.args.mode != "lockstep" and self.args.duration is not None:
+            self._shift_realtime_duration(start)
+
+    def _shift_realtime_duration(self, path_start):
+        """Realtime mode: keep --duration relative to the path, as in lockstep.
+
+        The trajectory node stamps the path from the first /clock it receives; a real-time
+        simulator does not wait for DDS discovery (1-2 s of sim time on a loaded machine), so
+        the path starts later than start_delay.  The simulator's ``duration`` is moved by
+        that much through its parameter service (a runtime parameter).
+        """
+        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+        from rcl_interfaces.srv import SetParameters
+
+        late = path_start - self.start_delay()
+        if late <= 1e-9:
+            return
+        duration = float(self.args.duration) + late
+        client = self.node.create_client(SetParameters, "/simulator/set_parameters")
+        request = SetParameters.Request(parameters=[Parameter(
+            name="duration",
+            value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=duration),
+        )])
+        # sent from the main loop once the service is matched (a request sent before is lost)
+        self._duration_request = (client, request, None)
+        self.say(f"path starts {late:.3f} s late (real-time simulator, discovery): simulator "
+                 f"duration {float(self.args.duration):g} -> {duration:.3f} s")
+
+    def _send_duration(self):
+        pending = getattr(self, "_duration_request", None)
+        if pending is None:
+            return
+        client, request, future = pending
+        if future is None:
+            if client.service_is_ready():
+                self._duration_request = (client, request, client.call_async(request))
+        elif future.done():
+            self._duration_request = None
+            result = future.result()
+            ok = result is not None and all(r.successful for r in result.results)
+            if not ok:
+                reasons = [r.reason for r in result.results] if result is not None else []
+                self.say(f"simulator rejected the duration change {reasons}")
+
+    def start_delay(self) -> float:
+        """The trajectory node's start_delay from the params file (its default 0.5 s otherwise)."""
+        try:
+            import yaml
+
+            config = yaml.safe_load(Path(self.args.params_file).read_text()) or {}
+            for key, section in config.items():
+                if key.strip("/").endswith("trajectory") or key.strip("/") == "**":
+                    value = (section or {}).get("ros__parameters", {}).get("start_delay")
+                    if isinstance(value, (int, float)):
+                        return float(value)
+        except Exception:  # unreadable: the node's default
+            pass
+        return 0.5
 
     def spin_for(self, seconds):
         end = time.monotonic() + seconds
@@ -398,6 +457,7 @@ class Bringup:
             self.start(bin_dir)
             while reason is None:
                 self.executor.spin_once(timeout_sec=0.05)
+                self._send_duration()
                 if self.signals:
                     reason = f"{signal.Signals(self.signals[0]).name} received"
                     break
