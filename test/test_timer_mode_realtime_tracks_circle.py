@@ -1,0 +1,59 @@
+"""Timer mode against the real-time simulator tracks the circle (issue 3), through `bringup`.
+
+`bringup --mode realtime`: simulator `mode: realtime` (paced to the wall clock, newest command
+every 1 ms of sim time), controller `mode: timer` (250 Hz timer on sim time from /clock). The
+run covers the first 2.5 s of the 6 s path, the free-motion part before the wall (contact comes
+~2.67 s into the path).
+
+Bound: unlike lockstep (0.013 mm, the core's closed loop to rounding) the command of tick k is
+computed from the state at t_k while the simulator integrates on, and takes effect 1 ms (the
+driver poll) or more later; a tick the controller's process misses holds the old torque for
+another period.  Measured through bringup on this 2-core machine (loaded, real-time factor
+0.35-0.45 because one 25 kHz step costs ~52 us > 40 us): 0.44-1.30 mm over the free-motion part
+of the 6 s scenario; before the start-order fix it was 250-500 mm.  2 mm is the bound.
+"""
+
+import json
+import math
+import subprocess
+
+from conftest import CONFIG, executable
+
+PATH_RUN = 2.5  # s of the path to run (before the first contact)
+PERIOD = 0.004  # s, control_rate 250 Hz
+
+
+def test_timer_mode_against_realtime_simulator_tracks_circle(ros_env, tmp_path):
+    out = tmp_path / "out"
+    duration = 0.5 + PATH_RUN  # start_delay of config/ddarm_idic.yaml + the part of the path
+    proc = subprocess.run(
+        [executable("bringup"), "--params-file", str(CONFIG), "--mode", "realtime",
+         "--duration", str(duration), "--out", str(out)],
+        env=ros_env, capture_output=True, text=True, timeout=300,
+    )
+    text = proc.stdout + proc.stderr
+    info = text[-4000:]
+    assert proc.returncode == 0, info
+    m = json.loads((out / "metrics_nodes.json").read_text())
+    print("\n".join(line for line in proc.stdout.splitlines() if line.startswith("  ")))
+    sim = m["simulator"]
+
+    # the run covered PATH_RUN s of the path: bringup moved the simulator's end by the
+    # path's late start (the trajectory node stamps it from the first /clock it receives)
+    path_start = m["path_midpoint_time_s"] - 3.0
+    assert sim["sim_time_s"] >= path_start + PATH_RUN - 1e-6, info
+    assert sim["steps"] == round(sim["sim_time_s"] * 25000), info
+    # the controller ticked from before the path start, at (nearly) every period
+    assert m["first_task_error_time_s"] <= path_start, info
+    expected_ticks = (sim["sim_time_s"] - m["first_task_error_time_s"]) / PERIOD
+    assert m["task_error_messages"] >= 0.9 * expected_ticks, (expected_ticks, info)
+    assert sim["commands"] >= 0.9 * expected_ticks and sim["rejected_commands"] == 0, info
+
+    # free motion only, tracked within the bound, nothing non-finite
+    assert m["first_contact_time_s"] is None and sim["peak_contact_force_N"] == 0.0, info
+    error = m["max_free_motion_error_m"]
+    assert error is not None and math.isfinite(error), info
+    assert m["free_motion_ticks"] == m["task_error_messages"], info
+    assert error < 2.0e-3, info
+    # (no check on the stale warning: the controller logs it once the simulator has exited)
+    assert "non-finite" not in text, info
