@@ -6,7 +6,10 @@ last, once bringup has seen the reference (so the path is stamped from t = 0 of 
 paused lockstep simulator and the controller has it from its first tick):
 
 * ``--mode lockstep`` (default): simulator and controller in lockstep;
-  ``--mode realtime``: simulator ``mode:=realtime``, controller ``mode:=timer``.
+  ``--mode realtime``: simulator ``mode:=realtime``, controller ``mode:=timer``; the
+  controller starts before the simulator, which starts once the controller publishes
+  commands (a real-time simulator does not wait), and ``--duration`` is moved by the
+  path's late start (the trajectory node stamps it from the first /clock it receives).
 * ``--duration S``: the simulator stops after S s of sim time (``-p duration:=S``);
   when it exits, the other nodes are stopped.
 * Ctrl-C / SIGTERM / SIGHUP are forwarded: every child gets SIGINT, then SIGTERM,
