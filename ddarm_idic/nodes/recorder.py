@@ -101,6 +101,9 @@ CONTRACT_TOPICS = {
 HISTORIES = ("keep_last", "keep_all")
 WAIT_TIMEOUT_NS = 100_000_000  # drain thread wake-up at least every 0.1 s (discovery, reports)
 FINAL_DRAIN_S = 5.0  # s of wall time the final drain may take after a stop request
+#: s of wall time between sqlite3 commits: rosbags keeps one transaction open until close, so a
+#: full disk or a SIGKILL would otherwise lose the whole recording, not only its last second.
+CHECKPOINT_PERIOD_S = 1.0
 INFINITE_NS = 2**63 - 1
 
 
@@ -209,7 +212,7 @@ class BagRecorder(Node):
         report_unknown_overrides(self)
         output = self.get_parameter("output").value
         try:
-            self.bag_path = check_output_path(output) if output else default_bag_path()
+            self.bag_path = check_output_path(output if output else default_bag_path())
         except BagPathError as exc:
             raise StartupError(str(exc)) from None
         self.storage = self.get_parameter("storage").value
@@ -431,6 +434,7 @@ class BagRecorder(Node):
         context = self.context
         clock = self.get_clock()
         next_discovery = next_report = time.monotonic()
+        next_checkpoint = next_discovery + CHECKPOINT_PERIOD_S
         with ExitStack() as stack:
             wait_set = None
             while True:
@@ -456,6 +460,9 @@ class BagRecorder(Node):
                 if stopping:
                     return
                 now = time.monotonic()
+                if now >= next_checkpoint:
+                    self._checkpoint()
+                    next_checkpoint = now + CHECKPOINT_PERIOD_S
                 if now >= next_discovery:
                     self._discover()
                     next_discovery = now + self.discovery_period
@@ -463,6 +470,12 @@ class BagRecorder(Node):
                     if now > next_report:  # not on the first round
                         self._log_counts("recording")
                     next_report = now + self.report_period
+
+    def _checkpoint(self):
+        """Make what was written so far durable (sqlite3: commit; raises on a full disk)."""
+        conn = getattr(getattr(self.writer, "storage", None), "conn", None)
+        if conn is not None and conn.in_transaction:
+            conn.commit()
 
     def _take_round(self, records, handles, clock, until=None):
         """Take up to ``max_batch`` queued messages per topic and write them.

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import os
+import shutil
 from functools import lru_cache
 from pathlib import Path
 
@@ -59,7 +60,10 @@ def check_output_path(path: Path | str) -> Path:
     """Return ``path`` as a Path if a new bag folder can be created there, else BagPathError.
 
     Refused: an existing file or folder (a bag is never overwritten), a parent folder
-    that does not exist, or one this process cannot write into.
+    that does not exist, one this process cannot write into (checked by writing a probe
+    file: ``os.access`` says yes to root even where writing fails), or a file system
+    with less than :data:`MIN_FREE_BYTES` free (a full disk is an error at start, not
+    a bag that silently ends).
     """
     path = Path(path).expanduser()
     if not str(path).strip():
@@ -74,7 +78,44 @@ def check_output_path(path: Path | str) -> Path:
         raise BagPathError(f"the folder '{parent}' for output '{path}' does not exist")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise BagPathError(f"the folder '{parent}' for output '{path}' is not writable")
+    try:
+        free = shutil.disk_usage(parent).free
+    except OSError as exc:
+        raise BagPathError(f"the folder '{parent}' for output '{path}' is not usable: {exc}") from None
+    if free < MIN_FREE_BYTES:
+        raise BagPathError(
+            f"the file system of '{parent}' has only {free} bytes free "
+            f"(need at least {MIN_FREE_BYTES}): output '{path}' would fill it at once"
+        )
+    _probe_write(parent, path)
     return path
+
+
+#: Free space the recorder wants before it starts (the 25 kHz topics write ~3 MB/s).
+MIN_FREE_BYTES = 4 * 1024 * 1024
+
+_PROBE_BYTES = 64 * 1024
+
+
+def _probe_write(parent: Path, path: Path) -> None:
+    """Write and delete a small file in ``parent`` (BagPathError if that fails)."""
+    probe = parent / f".{path.name}.write-probe-{os.getpid()}"
+    try:
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        try:
+            os.write(fd, b"\0" * _PROBE_BYTES)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except OSError as exc:
+        raise BagPathError(
+            f"cannot write into the folder '{parent}' for output '{path}': {exc.strerror or exc}"
+        ) from None
+    finally:
+        try:
+            os.unlink(probe)
+        except OSError:
+            pass
 
 
 def storage_plugin(name: str) -> StoragePlugin:
