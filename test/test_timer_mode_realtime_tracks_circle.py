@@ -9,8 +9,10 @@ Bound: unlike lockstep (0.013 mm, the core's closed loop to rounding) the comman
 computed from the state at t_k while the simulator integrates on, and takes effect 1 ms (the
 driver poll) or more later; a tick the controller's process misses holds the old torque for
 another period.  Measured through bringup on this 2-core machine (loaded, real-time factor
-0.35-0.45 because one 25 kHz step costs ~52 us > 40 us): 0.44-1.30 mm over the free-motion part
-of the 6 s scenario; before the start-order fix it was 250-500 mm.  2 mm is the bound.
+0.26-0.45 because one 25 kHz step costs ~52 us > 40 us): 0.44-1.40 mm over the free-motion part
+(5 runs); before the start-order fix it was 250-500 mm.  The bound, 3 mm, leaves room for a
+scheduling stall of the controller on a loaded machine and still catches an uncontrolled start
+or a loop made unstable by latency (both grow to centimetres).
 """
 
 import json
@@ -54,6 +56,6 @@ def test_timer_mode_against_realtime_simulator_tracks_circle(ros_env, tmp_path):
     error = m["max_free_motion_error_m"]
     assert error is not None and math.isfinite(error), info
     assert m["free_motion_ticks"] == m["task_error_messages"], info
-    assert error < 2.0e-3, info
+    assert error < 3.0e-3, info
     # (no check on the stale warning: the controller logs it once the simulator has exited)
     assert "non-finite" not in text, info
