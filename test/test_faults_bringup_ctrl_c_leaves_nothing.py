@@ -1,0 +1,71 @@
+"""Ctrl-C in a terminal (SIGINT to bringup's process group) while bringup runs every node and
+records: everything stops within 5 s, bringup exits 0, no process of the run is left anywhere in
+/proc (found by the run's own ROS_DOMAIN_ID in its environment, so grandchildren count too), and
+the bag is complete and readable."""
+
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+from rosbags.highlevel import AnyReader
+
+from conftest import CONFIG, executable, wait_until
+
+
+def processes_of_domain(domain: str) -> dict:
+    """pid -> command line of every live process whose environment has ROS_DOMAIN_ID=domain."""
+    found = {}
+    marker = f"ROS_DOMAIN_ID={domain}".encode()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+            continue
+        try:
+            if marker not in (entry / "environ").read_bytes().split(b"\0"):
+                continue
+            state = (entry / "stat").read_text().rsplit(") ", 1)[-1][0]
+            if state != "Z":
+                found[int(entry.name)] = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except (FileNotFoundError, ProcessLookupError, PermissionError):
+            continue
+    return found
+
+
+def test_ctrl_c_on_the_process_group_stops_everything(ros_env, tmp_path):
+    bag = tmp_path / "run"
+    log_path = tmp_path / "bringup.log"
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen(
+            [executable("bringup"), "--params-file", str(CONFIG), "--record", str(bag)],
+            env=ros_env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+        )
+    text = lambda: log_path.read_text(errors="replace")  # noqa: E731
+    domain = ros_env["ROS_DOMAIN_ID"]
+    try:
+        assert wait_until(
+            lambda: "[trajectory]: published" in text() and "IDIC controller ready" in text()
+            and "recording 10 topics" in text(), timeout=60.0,
+        ), text()
+        time.sleep(2.0)  # mid-run: the controller is commanding
+        running = processes_of_domain(domain)
+        names = " ".join(running.values())
+        assert all(n in names for n in ("simulator", "idic_controller", "trajectory", "recorder")), running
+        start = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)  # what the terminal does on Ctrl-C
+        code = proc.wait(timeout=30.0)
+        elapsed = time.monotonic() - start
+        left = wait_until(lambda: not processes_of_domain(domain), timeout=0.5) or processes_of_domain(domain)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        for pid in processes_of_domain(domain):
+            os.kill(pid, signal.SIGKILL)
+    assert code == 0, text()
+    assert elapsed < 5.0, (elapsed, text())
+    assert left is True, f"left over: {left}"
+    with AnyReader([bag]) as reader:
+        topics = {c.topic for c in reader.connections}
+        assert {"/joint_states", "/effort_controller/commands", "/idic/reference"} <= topics
+        assert reader.message_count > 1000
