@@ -1,0 +1,139 @@
+"""Run node processes for the benchmarks and sample their CPU time and peak memory from /proc."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+BIN = Path(sys.executable).parent
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+SUMMARY = re.compile(r"summary (.*)$")
+
+
+def bench_env(domain_offset: int = 0) -> dict:
+    """Environment with a ROS_DOMAIN_ID of its own (benchmarks never see test runs)."""
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(200 + (os.getpid() + domain_offset) % 30)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["PYTHONUNBUFFERED"] = "1"
+    env["RCUTILS_COLORIZED_OUTPUT"] = "0"
+    return env
+
+
+def descendants(pid: int) -> list[int]:
+    """All descendant pids of ``pid`` (from /proc/*/stat parent links)."""
+    children: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(entry.name))
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def process_name(pid: int) -> str:
+    try:
+        cmd = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+    except OSError:
+        return "?"
+    for part in cmd[:3]:
+        name = Path(part.decode(errors="replace")).name
+        if name and not name.startswith("python"):
+            return name
+    return "?"
+
+
+def cpu_and_peak_memory(pid: int):
+    """(user+system CPU seconds, VmHWM in MB) of a live process, or None."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        cpu = (int(fields[11]) + int(fields[12])) / CLK_TCK
+        hwm = 0.0
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                hwm = int(line.split()[1]) / 1024.0
+        return cpu, hwm
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+class ProcessSampler(threading.Thread):
+    """Samples CPU and peak memory of a process tree until it exits (last values are kept)."""
+
+    def __init__(self, root_pid: int, period: float = 0.2):
+        super().__init__(daemon=True)
+        self.root_pid = root_pid
+        self.period = period
+        self.stats: dict[int, dict] = {}
+        self._halt = threading.Event()
+
+    def run(self):
+        while not self._halt.is_set():
+            for pid in [self.root_pid, *descendants(self.root_pid)]:
+                sample = cpu_and_peak_memory(pid)
+                if sample is None:
+                    continue
+                entry = self.stats.setdefault(pid, {"name": process_name(pid)})
+                entry["cpu_s"], entry["peak_memory_mb"] = sample
+            self._halt.wait(self.period)
+
+    def stop(self):
+        self._halt.set()
+        self.join()
+
+    def per_process(self) -> dict:
+        out = {}
+        for entry in self.stats.values():
+            name = entry["name"]
+            if name in out:  # a re-started node: add up CPU, keep the larger peak
+                out[name]["cpu_s"] += entry["cpu_s"]
+                out[name]["peak_memory_mb"] = max(out[name]["peak_memory_mb"], entry["peak_memory_mb"])
+            else:
+                out[name] = {"cpu_s": entry["cpu_s"], "peak_memory_mb": entry["peak_memory_mb"]}
+        return out
+
+
+def parse_summary(text: str) -> dict:
+    """The simulator's ``summary key=value ...`` log line as a dict of floats."""
+    for line in reversed(text.splitlines()):
+        match = SUMMARY.search(line)
+        if match:
+            values = {}
+            for pair in match.group(1).split():
+                key, _, value = pair.partition("=")
+                try:
+                    values[key] = float(value)
+                except ValueError:
+                    values[key] = value
+            return values
+    return {}
+
+
+def run_logged(cmd, env, log_path: Path, timeout: float):
+    """Run ``cmd`` with output to ``log_path``; returns (returncode, wall seconds, sampler)."""
+    with open(log_path, "w") as log:
+        start = time.monotonic()
+        proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+        sampler = ProcessSampler(proc.pid)
+        sampler.start()
+        try:
+            code = proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            code = proc.wait()
+        wall = time.monotonic() - start
+        sampler.stop()
+    return code, wall, sampler
