@@ -844,16 +844,27 @@ class IdicControllerNode(Node):
             x, dx, ddx = self._reference.sample((stamp - self._reference_start) * 1e-9)
             reference = TaskReference(x, dx, ddx)
             secondary = True
-        out = self.controller.compute(q, dq, f, reference, secondary_task=secondary)
-        tau = out.tau
-        if np.all(np.isfinite(tau)):
-            command = tau[self.order].tolist()
-        else:
+        try:
+            out = self.controller.compute(q, dq, f, reference, secondary_task=secondary)
+        except np.linalg.LinAlgError as exc:
+            # exactly singular J J^T, H or Lambda_N (the arm stretched straight, q2 = q3 = 0):
+            # the decomposition does not exist; near it Lambda grows and the clip bounds tau
+            out = None
             self._log(
-                "tau", "error",
-                f"non-finite torque {out.tau_unclipped.tolist()}: commanding zero torque",
+                "singular", "error",
+                f"singular configuration q = {np.round(q, 6).tolist()} ({exc}): commanding zero torque",
             )
             command = self._zero_command
+        else:
+            tau = out.tau
+            if np.all(np.isfinite(tau)):
+                command = tau[self.order].tolist()
+            else:
+                self._log(
+                    "tau", "error",
+                    f"non-finite torque {out.tau_unclipped.tolist()}: commanding zero torque",
+                )
+                command = self._zero_command
         self._cmd_msg.data = command
         self._cmd_pub.publish(self._cmd_msg)
         self._cached = command
@@ -861,7 +872,8 @@ class IdicControllerNode(Node):
         self._last_send_wall = time.monotonic()
         if self._timer is None:
             self._alive_wall = self._last_send_wall  # the simulator now integrates the period
-        self._publish_state(out, stamp)
+        if out is not None:
+            self._publish_state(out, stamp)
         took = time.perf_counter() - arrival
         self._stats.append(took)
         self._tick_count += 1
