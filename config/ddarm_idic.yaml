@@ -42,6 +42,7 @@ idic_controller:
     torque_limits: [200.0, 100.0, 40.0]  # N m, joints order, <= URDF effort limits
     state_timeout: 0.1             # s of wall time without a valid JointState: zero torque
     use_force_feedback: true       # false: f = 0, no waiting for the wrench
+    torque_rate_limit: 0.0         # N m/s per joint command change; 0: off
 
 trajectory:
   ros__parameters:

@@ -14,6 +14,7 @@ from std_msgs.msg import Float64MultiArray
 ACCEPTED = {
     "kappa": {"zero"},  # [0, 1e9]: 0 = null motion only damped
     "use_force_feedback": {"flipped"},
+    "torque_rate_limit": {"zero"},  # 0 = off (the default)
 }
 LIMITS = np.array([200.0, 100.0, 40.0])
 

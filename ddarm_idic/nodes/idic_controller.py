@@ -365,6 +365,7 @@ class IdicControllerNode(Node):
             "weighting": P.one_of(WEIGHTINGS),
             "torque_limits": _torque_limit_check(urdf_limits, joints),
             "state_timeout": P.in_range(0.001, 60.0),
+            "torque_rate_limit": P.in_range(0.0, MAX_GAIN),
         }
         self._staged = {}
         self._validation = P.ParameterValidation(self, checks, on_applied=self._stage)
@@ -427,6 +428,13 @@ class IdicControllerNode(Node):
             self, "use_force_feedback", True,
             "use the measured wrench as f (eq. 28); false: f = 0 and no waiting for the wrench",
         )
+        torque_rate_limit = d(
+            self, "torque_rate_limit", 0.0,
+            "largest change of each joint's command per second (N m/s): the command moves toward "
+            "the computed torque by at most this times the control period per tick; 0: off. "
+            "The safe command (zero torque) is never delayed",
+            floating_point_range=P.float_range(0.0, MAX_GAIN),
+        )
         self._validation.validate_current()
         self._report_unknown_overrides()
         self._staged.clear()  # the declared values are the initial state below
@@ -448,6 +456,8 @@ class IdicControllerNode(Node):
         )
         self.state_timeout = state_timeout
         self.use_force_feedback = use_force_feedback
+        self.torque_rate_limit = torque_rate_limit
+        self._last_command = np.zeros(n)  # joints order; the arm is assumed unactuated at start
 
         self._log = Throttle(self.get_logger())
         self._zero_m = np.zeros(m)
@@ -614,6 +624,7 @@ class IdicControllerNode(Node):
             self.controller.torque_limits = self._model_order(staged["torque_limits"])
         self.state_timeout = staged.get("state_timeout", self.state_timeout)
         self.use_force_feedback = staged.get("use_force_feedback", self.use_force_feedback)
+        self.torque_rate_limit = staged.get("torque_rate_limit", self.torque_rate_limit)
         self.get_logger().info(f"applied {sorted(staged)}")
 
     # ------------------------------------------------------------------ input callbacks
@@ -858,7 +869,7 @@ class IdicControllerNode(Node):
         else:
             tau = out.tau
             if np.all(np.isfinite(tau)):
-                command = tau[self.order].tolist()
+                command = self._rate_limited(tau[self.order])
             else:
                 self._log(
                     "tau", "error",
@@ -868,6 +879,7 @@ class IdicControllerNode(Node):
         self._cmd_msg.data = command
         self._cmd_pub.publish(self._cmd_msg)
         self._cached = command
+        self._last_command[:] = command
         self._last_tick = stamp
         self._last_send_wall = time.monotonic()
         if self._timer is None:
@@ -879,6 +891,15 @@ class IdicControllerNode(Node):
         self._tick_count += 1
         if took > SLOW_TICK:
             self._log("slow", "warn", f"tick at {stamp * 1e-9:.6f} s took {took * 1e3:.1f} ms")
+
+    def _rate_limited(self, command: np.ndarray) -> list:
+        """``command`` (joints order, already within the torque limits) moved from the last
+        published command by at most torque_rate_limit * control period per joint."""
+        if self.torque_rate_limit > 0.0:
+            step = self.torque_rate_limit * self.period_ns * 1e-9
+            last = self._last_command
+            command = last + np.clip(command - last, -step, step)
+        return command.tolist()
 
     def _publish_state(self, out, stamp):
         error = [0.0, 0.0, 0.0]
@@ -942,6 +963,7 @@ class IdicControllerNode(Node):
                 self._zero_wall = now
                 self._cmd_msg.data = self._zero_command
                 self._cmd_pub.publish(self._cmd_msg)
+                self._last_command[:] = 0.0  # a rate limit ramps up from what was applied
 
     def destroy_node(self):
         for name in ("_wrench_sub", "_state_sub"):
