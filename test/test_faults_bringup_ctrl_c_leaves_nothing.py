@@ -10,8 +10,10 @@ import time
 from pathlib import Path
 
 from rosbags.highlevel import AnyReader
+from std_msgs.msg import Float64MultiArray
 
 from conftest import CONFIG, executable, wait_until
+from rclpy_peer import RosPeer
 
 
 def processes_of_domain(domain: str) -> dict:
@@ -47,7 +49,11 @@ def test_ctrl_c_on_the_process_group_stops_everything(ros_env, tmp_path):
             lambda: "[trajectory]: published" in text() and "IDIC controller ready" in text()
             and "recording 10 topics" in text(), timeout=60.0,
         ), text()
-        time.sleep(2.0)  # mid-run: the controller is commanding
+        with RosPeer(ros_env) as peer:  # mid-run: the controller is commanding
+            commands = []
+            peer.node.create_subscription(
+                Float64MultiArray, "/effort_controller/commands", commands.append, 100)
+            assert wait_until(lambda: len(commands) > 50, timeout=60.0), text()
         running = processes_of_domain(domain)
         names = " ".join(running.values())
         assert all(n in names for n in ("simulator", "idic_controller", "trajectory", "recorder")), running
