@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import os
-import re
 import subprocess
 import sys
 import threading
 import time
 from pathlib import Path
 
+from ddarm_idic.tools.bringup import parse_summary as parse_summary_line
+
 BIN = Path(sys.executable).parent
 CLK_TCK = os.sysconf("SC_CLK_TCK")
-SUMMARY = re.compile(r"summary (.*)$")
 
 
 def bench_env(domain_offset: int = 0) -> dict:
@@ -107,17 +107,10 @@ class ProcessSampler(threading.Thread):
 
 
 def parse_summary(text: str) -> dict:
-    """The simulator's ``summary key=value ...`` log line as a dict of floats."""
+    """The simulator's last ``summary key=value ...`` log line in ``text`` as a dict."""
     for line in reversed(text.splitlines()):
-        match = SUMMARY.search(line)
-        if match:
-            values = {}
-            for pair in match.group(1).split():
-                key, _, value = pair.partition("=")
-                try:
-                    values[key] = float(value)
-                except ValueError:
-                    values[key] = value
+        values = parse_summary_line(line)
+        if values:
             return values
     return {}
 
