@@ -19,7 +19,6 @@ import pytest
 
 from ddarm_idic.core.control_law import (
     ImpedanceGains,
-    TaskReference,
     extended_impedance_torque,
     idic_torque,
 )
@@ -28,28 +27,11 @@ from ddarm_idic.core.decomposition import decompose, null_space_basis, null_spac
 from ddarm_idic.core.dynamics import forward_dynamics, mass_matrix
 from ddarm_idic.core.kinematics import jacobian, task_drift
 from ddarm_idic.core.manipulability import null_velocity_reference
-from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.terms import robot_terms
+from core_cases import ARM, random_cases
 
-ARM = load_arm_model()
 GAINS = ImpedanceGains()
 EPS = 1e-5
-
-
-def random_cases(count, seed, min_sigma=0.05):
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q = rng.uniform(-np.pi, np.pi, ARM.n)
-        if np.linalg.svd(jacobian(ARM, q), compute_uv=False)[-1] <= min_sigma:
-            continue
-        dq = rng.normal(scale=1.5, size=ARM.n)
-        x = robot_terms(ARM, q, dq).x
-        reference = TaskReference(
-            x + rng.normal(scale=0.01, size=2), rng.normal(scale=0.3, size=2), rng.normal(scale=2.0, size=2)
-        )
-        out.append((q, dq, reference, rng.normal(size=ARM.r), rng.normal(size=ARM.r), rng.normal(scale=40, size=2)))
-    return out
 
 
 CASES = random_cases(8, seed=71)

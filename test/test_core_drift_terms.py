@@ -13,21 +13,10 @@ import pytest
 from ddarm_idic.core.decomposition import decompose, null_space_basis, null_space_jacobian
 from ddarm_idic.core.dynamics import mass_matrix
 from ddarm_idic.core.kinematics import jacobian, task_drift
-from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.terms import robot_terms
+from core_cases import ARM, random_states
 
-ARM = load_arm_model()
 EPS = 1e-5
-
-
-def random_states(count, seed, min_sigma=0.05):
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q = rng.uniform(-np.pi, np.pi, ARM.n)
-        if np.linalg.svd(jacobian(ARM, q), compute_uv=False)[-1] > min_sigma:
-            out.append((q, rng.normal(scale=2.0, size=ARM.n), rng.normal(scale=5.0, size=ARM.n)))
-    return out
 
 
 STATES = random_states(8, seed=21)

@@ -23,26 +23,10 @@ from ddarm_idic.core.decomposition import (
 )
 from ddarm_idic.core.dynamics import mass_matrix
 from ddarm_idic.core.kinematics import jacobian
-from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.terms import robot_terms
+from core_cases import ARM, random_configurations, random_spd
 
-ARM = load_arm_model()
 RNG = np.random.default_rng(17)
-
-
-def random_configurations(count, seed, min_sigma=0.05):
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q = rng.uniform(-np.pi, np.pi, ARM.n)
-        if np.linalg.svd(jacobian(ARM, q), compute_uv=False)[-1] > min_sigma:
-            out.append(q)
-    return out
-
-
-def random_spd(n, rng):
-    A = rng.normal(size=(n, n))
-    return A @ A.T + 0.1 * np.eye(n)
 
 
 def eq17_blocks(J, W, H):

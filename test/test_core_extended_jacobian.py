@@ -15,37 +15,18 @@ from ddarm_idic.core.decomposition import (
     null_space_jacobian,
     weighted_pseudoinverse,
 )
-from ddarm_idic.core.dynamics import mass_matrix
 from ddarm_idic.core.kinematics import jacobian
-from ddarm_idic.core.model import load_arm_model
+from core_cases import ARM, metric, metric_cases
 
-ARM = load_arm_model()
 RNG = np.random.default_rng(12)
-
-
-def random_configurations(count, seed, min_sigma=0.05):
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q = rng.uniform(-np.pi, np.pi, ARM.n)
-        if np.linalg.svd(jacobian(ARM, q), compute_uv=False)[-1] > min_sigma:
-            out.append(q)
-    return out
-
-
-def random_spd(n, rng):
-    A = rng.normal(size=(n, n))
-    return A @ A.T + 0.1 * np.eye(n)
-
-
-CASES = [(q, kind) for q in random_configurations(8, seed=13) for kind in ("random", "inertia")]
+CASES = metric_cases(8, seed=13)
 
 
 @pytest.mark.parametrize("q, kind", CASES)
 def test_extended_jacobian_inverse_is_weighted_pseudoinverse_and_null_basis(q, kind):
     n = ARM.n
     J = jacobian(ARM, q)
-    W = random_spd(n, RNG) if kind == "random" else mass_matrix(ARM, q)
+    W = metric(kind, q, RNG)
     V = null_space_basis(J)
     J_E = extended_jacobian(J, null_space_jacobian(V, W))
     J_E_inv = extended_jacobian_inverse(weighted_pseudoinverse(J, W), V)

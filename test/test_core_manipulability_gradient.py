@@ -9,20 +9,9 @@ import pytest
 
 from ddarm_idic.core.kinematics import jacobian
 from ddarm_idic.core.manipulability import manipulability, manipulability_gradient
-from ddarm_idic.core.model import load_arm_model
+from core_cases import ARM, random_configurations
 
-ARM = load_arm_model()
 EPS = 1e-6
-
-
-def random_configurations(count, seed, min_sigma=0.05):
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q = rng.uniform(-np.pi, np.pi, ARM.n)
-        if np.linalg.svd(jacobian(ARM, q), compute_uv=False)[-1] > min_sigma:
-            out.append(q)
-    return out
 
 
 def m_of(q):

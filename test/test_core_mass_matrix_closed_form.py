@@ -1,9 +1,10 @@
 """Pinocchio's H(q) for config/ddarm2.urdf equals the textbook closed form of a 3-link planar arm.
 
-Derived here, independently of the URDF parser: link i has length l_i, mass m_i
-at mid-link (c_i = l_i / 2) and a slender-rod inertia I_i = m_i l_i^2 / 12 about
-its centre; absolute link angles phi_k = q_1 + ... + q_k.  From the kinetic
-energy T = 1/2 sum_k (m_k |p_k'|^2 + I_k phi_k'^2):
+Derived here (coded in core_cases.closed_form_mass_matrix), independently of
+the URDF parser: link i has length l_i, mass m_i at mid-link (c_i = l_i / 2)
+and a slender-rod inertia I_i = m_i l_i^2 / 12 about its centre; absolute link
+angles phi_k = q_1 + ... + q_k.  From the kinetic energy
+T = 1/2 sum_k (m_k |p_k'|^2 + I_k phi_k'^2):
 
   H11 = I1 + I2 + I3 + m1 c1^2 + m2 (l1^2 + c2^2 + 2 l1 c2 cos q2)
         + m3 (l1^2 + l2^2 + c3^2 + 2 l1 l2 cos q2 + 2 l1 c3 cos(q2 + q3) + 2 l2 c3 cos q3)
@@ -19,30 +20,8 @@ import numpy as np
 import pytest
 
 from ddarm_idic.core.dynamics import mass_matrix
-from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.terms import robot_terms
-
-L = (0.40, 0.30, 0.20)
-M = (12.0, 7.5, 3.0)
-ARM = load_arm_model()
-
-
-def closed_form_mass_matrix(q):
-    l1, l2, _ = L
-    m1, m2, m3 = M
-    c1, c2, c3 = (length / 2 for length in L)
-    I1, I2, I3 = (mass * length**2 / 12 for mass, length in zip(M, L))
-    cos2, cos3, cos23 = np.cos(q[1]), np.cos(q[2]), np.cos(q[1] + q[2])
-    H11 = (I1 + I2 + I3 + m1 * c1**2 + m2 * (l1**2 + c2**2 + 2 * l1 * c2 * cos2)
-           + m3 * (l1**2 + l2**2 + c3**2 + 2 * l1 * l2 * cos2 + 2 * l1 * c3 * cos23 + 2 * l2 * c3 * cos3))
-    H12 = (I2 + I3 + m2 * (c2**2 + l1 * c2 * cos2)
-           + m3 * (l2**2 + c3**2 + l1 * l2 * cos2 + l1 * c3 * cos23 + 2 * l2 * c3 * cos3))
-    H13 = I3 + m3 * (c3**2 + l1 * c3 * cos23 + l2 * c3 * cos3)
-    H22 = I2 + I3 + m2 * c2**2 + m3 * (l2**2 + c3**2 + 2 * l2 * c3 * cos3)
-    H23 = I3 + m3 * (c3**2 + l2 * c3 * cos3)
-    H33 = I3 + m3 * c3**2
-    return np.array([[H11, H12, H13], [H12, H22, H23], [H13, H23, H33]])
-
+from core_cases import ARM, L, M, closed_form_mass_matrix
 
 RNG = np.random.default_rng(41)
 CONFIGS = [np.zeros(3), np.array([0.0, np.pi / 2, -np.pi / 2])] + [

@@ -13,29 +13,10 @@ import pytest
 from ddarm_idic.core.dynamics import nonlinear_torque
 from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.terms import robot_terms
+from core_cases import ARM, L, M, closed_form_mass_matrix
 
-L = (0.40, 0.30, 0.20)
-M = (12.0, 7.5, 3.0)
 G = 9.81
-ARM = load_arm_model()
 ARM_GRAVITY_IN_PLANE = load_arm_model(gravity=(0.0, -G, 0.0))
-
-
-def closed_form_mass_matrix(q):
-    l1, l2, _ = L
-    m1, m2, m3 = M
-    c1, c2, c3 = (length / 2 for length in L)
-    I1, I2, I3 = (mass * length**2 / 12 for mass, length in zip(M, L))
-    cos2, cos3, cos23 = np.cos(q[1]), np.cos(q[2]), np.cos(q[1] + q[2])
-    H11 = (I1 + I2 + I3 + m1 * c1**2 + m2 * (l1**2 + c2**2 + 2 * l1 * c2 * cos2)
-           + m3 * (l1**2 + l2**2 + c3**2 + 2 * l1 * l2 * cos2 + 2 * l1 * c3 * cos23 + 2 * l2 * c3 * cos3))
-    H12 = (I2 + I3 + m2 * (c2**2 + l1 * c2 * cos2)
-           + m3 * (l2**2 + c3**2 + l1 * l2 * cos2 + l1 * c3 * cos23 + 2 * l2 * c3 * cos3))
-    H13 = I3 + m3 * (c3**2 + l1 * c3 * cos23 + l2 * c3 * cos3)
-    H22 = I2 + I3 + m2 * c2**2 + m3 * (l2**2 + c3**2 + 2 * l2 * c3 * cos3)
-    H23 = I3 + m3 * (c3**2 + l2 * c3 * cos3)
-    H33 = I3 + m3 * c3**2
-    return np.array([[H11, H12, H13], [H12, H22, H23], [H13, H23, H33]])
 
 
 def coriolis_torque(q, dq, eps=1e-6):

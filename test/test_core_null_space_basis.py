@@ -9,20 +9,7 @@ import pytest
 
 from ddarm_idic.core.decomposition import null_space_basis
 from ddarm_idic.core.kinematics import jacobian
-from ddarm_idic.core.model import load_arm_model
-
-ARM = load_arm_model()
-
-
-def random_configurations(count, seed, min_sigma=0.05):
-    """Joint vectors whose Jacobian has smallest singular value > ``min_sigma`` (m)."""
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q = rng.uniform(-np.pi, np.pi, ARM.n)
-        if np.linalg.svd(jacobian(ARM, q), compute_uv=False)[-1] > min_sigma:
-            out.append(q)
-    return out
+from core_cases import ARM, random_configurations
 
 
 CONFIGS = random_configurations(12, seed=20240501)
