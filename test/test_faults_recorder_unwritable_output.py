@@ -1,6 +1,7 @@
 """An output folder the recorder cannot write (even as root: /proc, /sys), or a full file
 system, is one clear error line at start and exit code != 0; a disk that fills up mid-run stops
-the recording with an error (exit != 0) and the messages written so far stay readable (sqlite3).
+the recording with an error (exit != 0) and closes a readable bag with what was written (MCAP and
+sqlite3: the recorder keeps 2 MiB reserved for the close).
 
 The tests run as root here, so chmod would not stop writes: they use pseudo file systems and
 small tmpfs mounts (skipped where mounting is not permitted)."""
@@ -14,7 +15,6 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from conftest import wait_until
-from ddarm_idic.tools.bagfile import jazzy_typestore
 
 
 def run_recorder(nodes, output):
@@ -70,10 +70,11 @@ def test_full_file_system_is_refused_at_start(nodes, small_tmpfs):
     assert not (fs / "bag").exists()
 
 
-def test_disk_full_mid_run_is_an_error_not_a_silent_loss(nodes, ros_env, small_tmpfs):
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_disk_full_mid_run_is_an_error_not_a_silent_loss(nodes, ros_env, small_tmpfs, storage):
     fs = small_tmpfs("6m")  # passes the start check, fills within seconds at 25 kHz
     rec = nodes.start("recorder", "-p", f"output:={fs / 'bag'}", "-p", "use_sim_time:=false",
-                      "-p", "storage:=sqlite3")
+                      "-p", f"storage:={storage}")
     assert wait_until(lambda: "recording 10 topics" in nodes.log_text(rec), 30), nodes.log_text(rec)
     publisher = subprocess.Popen(
         [sys.executable, "-m", "ddarm_idic.tools.load_publisher", "--steps", "0"],
@@ -88,10 +89,15 @@ def test_disk_full_mid_run_is_an_error_not_a_silent_loss(nodes, ros_env, small_t
     assert rec.returncode != 0, log
     assert "recording stopped" in log and ("disk is full" in log or "No space left" in log), log
     assert "Traceback" not in log
-    # what was committed before the disk filled is still there (the recorder commits every
-    # second; the type definitions may be lost with the last transaction: Jazzy typestore)
-    with AnyReader([fs / "bag"], default_typestore=jazzy_typestore()) as reader:
+    # the bag was closed in the room the recorder reserved at start: metadata.yaml, the MCAP
+    # summary / the sqlite3 commit and the message definitions are there, the reserve is gone
+    assert sorted(p.name for p in (fs / "bag").iterdir()) == sorted(
+        ["metadata.yaml", "bag.mcap" if storage == "mcap" else "bag.db3"])
+    with AnyReader([fs / "bag"]) as reader:
         states = [c for c in reader.connections if c.topic == "/joint_states"]
         assert reader.message_count > 1000
-        first = next(iter(reader.messages(connections=states)))
-        assert reader.deserialize(first[2], "sensor_msgs/msg/JointState").name
+        count = 0
+        for conn, _, raw in reader.messages(connections=states):
+            assert reader.deserialize(raw, conn.msgtype).name == ["joint1", "joint2", "joint3"]
+            count += 1
+        assert count > 500

@@ -34,6 +34,7 @@ from __future__ import annotations
 import faulthandler
 import importlib
 import json
+import os
 import signal
 import sys
 import threading
@@ -104,6 +105,10 @@ FINAL_DRAIN_S = 5.0  # s of wall time the final drain may take after a stop requ
 #: s of wall time between sqlite3 commits: rosbags keeps one transaction open until close, so a
 #: full disk or a SIGKILL would otherwise lose the whole recording, not only its last second.
 CHECKPOINT_PERIOD_S = 1.0
+#: Bytes kept free in the bag folder (a placeholder file, deleted before the bag is closed), so
+#: that on a disk that fills up the last chunk, the summary and metadata.yaml still fit.
+RESERVE_BYTES = 2 * 1024 * 1024
+RESERVE_NAME = ".ddarm_idic_reserve"
 INFINITE_NS = 2**63 - 1
 
 
@@ -337,6 +342,18 @@ class BagRecorder(Node):
             self._finish()
             return
         self.writer = writer
+        try:
+            self._reserve = self.bag_path / RESERVE_NAME
+            with open(self._reserve, "wb") as f:
+                f.write(b"\0" * RESERVE_BYTES)
+                f.flush()
+                os.fsync(f.fileno())
+        except OSError as exc:
+            self.error = f"cannot create bag '{self.bag_path}': no room for the close reserve: {exc}"
+            self._release_reserve()
+            self._opened.set()
+            self._finish()
+            return
         self._opened.set()
         try:
             self._drain()
@@ -344,6 +361,7 @@ class BagRecorder(Node):
             self.error = f"recording stopped: {type(exc).__name__}: {exc}"
             self.get_logger().error(self.error)
         finally:
+            self._release_reserve()  # room for the last chunk, the summary and metadata.yaml
             try:
                 self._close()
             except Exception as exc:
@@ -351,6 +369,14 @@ class BagRecorder(Node):
                 print(f"recorder: {self.error}", file=sys.stderr, flush=True)
             finally:
                 self._finish()  # the main thread waits for this, whatever happened
+
+    def _release_reserve(self):
+        reserve, self._reserve = getattr(self, "_reserve", None), None
+        if reserve is not None:
+            try:
+                os.unlink(reserve)
+            except OSError:
+                pass
 
     def _finish(self):
         if not self.done.done():
