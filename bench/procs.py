@@ -86,8 +86,12 @@ class ProcessSampler(threading.Thread):
                 sample = cpu_and_peak_memory(pid)
                 if sample is None:
                     continue
-                entry = self.stats.setdefault(pid, {"name": process_name(pid)})
-                entry["cpu_s"], entry["peak_memory_mb"] = sample
+                entry = self.stats.setdefault(
+                    pid, {"name": process_name(pid), "cpu_s": 0.0, "peak_memory_mb": 0.0}
+                )
+                # a zombie has no VmHWM any more and its CPU time stops: keep the largest values
+                entry["cpu_s"] = max(entry["cpu_s"], sample[0])
+                entry["peak_memory_mb"] = max(entry["peak_memory_mb"], sample[1])
             self._halt.wait(self.period)
 
     def stop(self):

@@ -61,7 +61,8 @@ TIMEOUT_ACTIONS = ("wait", "zero_torque")
 REPUBLISH_PERIOD = 0.1  # s of wall time between re-publications of a waiting tick
 REALTIME_COMMAND_RATE = 1000.0  # Hz of sim time: how often realtime mode takes the newest command
 RTF_LOG_PERIOD = 5.0  # s of wall time between real-time-factor reports when behind
-STATE_QOS_DEPTH = 1000  # 40 ms of 25 kHz history for slow reliable readers (recorder)
+STATE_QOS_DEPTH = 25000  # 1 s of 25 kHz writer history: a reliable reader (the recorder) that falls
+# behind under CPU load still gets every sample (1000 = 40 ms lost 348 states in a loaded run)
 
 STATE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE
