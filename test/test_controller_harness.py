@@ -26,8 +26,9 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from conftest import CONFIG
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
+from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.model import load_arm_model
 
 JOINTS = ["joint1", "joint2", "joint3"]
@@ -62,6 +63,13 @@ def expected_controller(**overrides) -> IdicController:
     return IdicController(
         arm, ImpedanceGains(**values), cfg["weighting"], np.array(cfg["torque_limits"], dtype=float)
     )
+
+
+def hold_torque(core: IdicController, q, dq, hold_at=Q0):
+    """The core's torque before any reference: hold x(hold_at) at rest, null motion only damped."""
+    zero = np.zeros(2)
+    hold = TaskReference(end_effector_position(core.arm, hold_at), zero, zero)
+    return core.compute(q, dq, zero, hold, False).tau
 
 
 def set_stamp(header, ns):

@@ -6,9 +6,7 @@ import math
 import numpy as np
 
 from conftest import wait_until
-from test_controller_harness import DQ0, JOINTS, PERIOD_NS, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
-from ddarm_idic.core.kinematics import end_effector_position
+from test_controller_harness import DQ0, JOINTS, PERIOD_NS, Q0, FakeArm, expected_controller, hold_torque
 
 NAN, INF = math.nan, math.inf
 
@@ -31,10 +29,8 @@ def test_bad_joint_states_are_rejected_and_never_become_torque(nodes, ros_env):
     try:
         arm.wait_for_controller(wrench=False)
         core = expected_controller()
-        zero = np.zeros(2)
-        hold = TaskReference(end_effector_position(core.arm, Q0), zero, zero)
         np.testing.assert_allclose(
-            arm.tick(0, Q0, DQ0), core.compute(Q0, DQ0, zero, hold, False).tau, rtol=0, atol=1e-9
+            arm.tick(0, Q0, DQ0), hold_torque(core, Q0, DQ0), rtol=0, atol=1e-9
         )
         for k, (names, q, dq, why) in enumerate(BAD_STATES, start=1):
             arm.publish_state(k * PERIOD_NS, q, dq, names=names)
@@ -44,7 +40,7 @@ def test_bad_joint_states_are_rejected_and_never_become_torque(nodes, ros_env):
         q1, dq1 = Q0 + 0.05, -DQ0
         stamp = (len(BAD_STATES) + 1) * PERIOD_NS
         cmd = arm.tick(stamp, q1, dq1)
-        np.testing.assert_allclose(cmd, core.compute(q1, dq1, zero, hold, False).tau, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(cmd, hold_torque(core, q1, dq1), rtol=0, atol=1e-9)
         assert all(np.all(np.isfinite(c)) for _, c in arm.commands)
     finally:
         arm.close()

@@ -6,9 +6,7 @@ import math
 import numpy as np
 
 from conftest import wait_until
-from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
-from ddarm_idic.core.kinematics import end_effector_position
+from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller, hold_torque
 
 ZERO2 = [[0.0, 0.0]] * 3
 
@@ -19,9 +17,7 @@ def test_bad_references_are_rejected_and_the_hold_continues(nodes, ros_env):
     try:
         arm.wait_for_controller(wrench=False)
         core = expected_controller()
-        zero = np.zeros(2)
-        hold = TaskReference(end_effector_position(core.arm, Q0), zero, zero)
-        want = core.compute(Q0, DQ0, zero, hold, False).tau
+        want = hold_torque(core, Q0, DQ0)
         np.testing.assert_allclose(arm.tick(0, Q0, DQ0), want, rtol=0, atol=1e-9)
 
         far = [[0.5, 0.3], [0.5, 0.3], [0.5, 0.3]]

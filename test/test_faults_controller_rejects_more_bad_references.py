@@ -9,9 +9,7 @@ from geometry_msgs.msg import Transform, Twist
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from conftest import wait_until
-from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller, set_stamp
-from ddarm_idic.core.control_law import TaskReference
-from ddarm_idic.core.kinematics import end_effector_position
+from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller, hold_torque, set_stamp
 
 FAR = [[0.5, 0.3]] * 3
 ZERO = [[0.0, 0.0]] * 3
@@ -56,9 +54,7 @@ def test_more_bad_references_are_rejected(nodes, ros_env):
     try:
         arm.wait_for_controller(wrench=False)
         core = expected_controller()
-        zero = np.zeros(2)
-        hold = TaskReference(end_effector_position(core.arm, Q0), zero, zero)
-        want = core.compute(Q0, DQ0, zero, hold, False).tau
+        want = hold_torque(core, Q0, DQ0)
         np.testing.assert_allclose(arm.tick(0, Q0, DQ0), want, rtol=0, atol=1e-9)
         for k, (msg, why) in enumerate(BAD, start=1):
             arm.reference_pub.publish(msg)
