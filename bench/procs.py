@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from ddarm_idic.tools.bringup import parse_summary as parse_summary_line
+from ddarm_idic.tools.discovery_profile import PROFILE_VARIABLE, discovery_profile
 
 BIN = Path(sys.executable).parent
 CLK_TCK = os.sysconf("SC_CLK_TCK")
@@ -23,6 +24,11 @@ def bench_env(domain_offset: int = 0) -> dict:
     fixed = os.environ.get("BENCH_ROS_DOMAIN_ID")
     env["ROS_DOMAIN_ID"] = fixed if fixed else str(200 + (os.getpid() + domain_offset) % 30)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    # bringup's discovery profile for the benchmark's own participants too (the first-tick
+    # watcher): a watcher on Fast DDS's defaults could see a busy node seconds late
+    profile = discovery_profile(env)
+    if profile:
+        env[PROFILE_VARIABLE] = profile
     env["PYTHONUNBUFFERED"] = "1"
     env["RCUTILS_COLORIZED_OUTPUT"] = "0"
     return env

@@ -12,12 +12,19 @@ Arguments: ``params_file`` (default: the installed config/ddarm_idic.yaml), ``mo
 Same start order, gating and shutdown as ``bringup`` (ddarm_idic/tools/bringup.py):
 
 * start order (each node once the previous one's process has started, OnProcessStart):
-  lockstep: [recorder], trajectory, simulator, then the controller once ``/idic/reference``
-  has been seen (the paused simulator sits at t = 0, so the path starts at start_delay and
-  the controller has it from its first tick); realtime: [recorder], trajectory, controller,
-  then the simulator once the controller publishes ``/effort_controller/commands`` (a
-  real-time simulator waits for nobody).  The waiting is done by ``launch_gate`` (a short
-  process, ddarm_idic/tools/launch_gate.py); the gated node starts when it exits 0.
+  lockstep: [recorder], trajectory, simulator, controller, their start-ups overlapping (the
+  paused simulator sits at t = 0, so the path starts at start_delay, and the controller,
+  ``wait_for_reference``, does not tick before it has the path: its first tick is the t = 0
+  state with the path whatever the order of start-up and discovery); realtime: [recorder],
+  trajectory, controller, then the simulator once the controller publishes
+  ``/effort_controller/commands`` (a real-time simulator waits for nobody).  That wait is
+  done by ``launch_gate`` (a short process, ddarm_idic/tools/launch_gate.py); the simulator
+  starts when it exits 0.  With ``record``, the simulator publishes nothing before the
+  recorder is matched on the 25 kHz topics it records (``wait_for_subscribers``): the bag has
+  every step from t = 0.
+* discovery: every process gets bringup's Fast DDS discovery profile
+  (config/fastdds_discovery.xml, as FASTRTPS_DEFAULT_PROFILES_FILE) unless another RMW or a
+  profile of the user's is set (ddarm_idic/tools/discovery_profile.py).
 * shutdown when any node exits (OnProcessExit): the simulator ending with code 0 (its
   ``duration`` reached) shuts down after LAST_MESSAGES_S (the controller's last messages);
   any other exit (a controller exiting with code 2, a crash) shuts down at once.
@@ -69,9 +76,9 @@ SIGTERM_TIMEOUT_S = 1.5
 MATCH_TIMEOUT_S = 30.0
 LAST_MESSAGES_S = 0.3
 
-#: What each gate waits for, and the node and topic it watches (bringup's wait_for_*).
+#: What the gate of each mode waits for, and the node and topic it watches (bringup's
+#: wait_for_controller); lockstep needs none.
 GATES = {
-    "lockstep": ("reference", "trajectory", "/idic/reference"),
     "realtime": ("controller", "idic_controller", "/effort_controller/commands"),
 }
 
@@ -81,10 +88,29 @@ def remapped(node_name, topic):
     return dict(REMAPPINGS[node_name]).get(topic, topic)
 
 
+def discovery_environment():
+    """bringup's Fast DDS discovery profile (ddarm_idic/tools/discovery_profile.py) for the nodes,
+    unless the user chose a profile or another RMW: {variable: file} or {}."""
+    from ddarm_idic.tools.discovery_profile import PROFILE_VARIABLE, discovery_profile
+
+    path = os.path.join(get_package_share_directory(PACKAGE), "config", "fastdds_discovery.xml")
+    profile = discovery_profile(os.environ, path)
+    return {PROFILE_VARIABLE: profile} if profile else {}
+
+
+def recording_gate(params_file, record):
+    """The simulator's wait_for_subscribers with a recorder (ddarm_idic/tools/recording_gate.py)."""
+    from ddarm_idic.tools.recording_gate import recorded_state_topics
+
+    topics = recorded_state_topics(params_file) if record else []
+    return {"wait_for_subscribers": topics} if topics else {}
+
+
 def ros_node(name, parameters):
     """A Node action of this package: executable = node name, its remaps and stop timeouts."""
     sigint_timeout = RECORDER_SIGINT_TIMEOUT_S if name == "recorder" else SIGINT_TIMEOUT_S
     return Node(
+        additional_env=discovery_environment(),
         package=PACKAGE,
         executable=name,
         name=name,
@@ -102,6 +128,7 @@ def gate_process(mode):
         cmd=[sys.executable, "-m", "ddarm_idic.tools.launch_gate", condition,
              "--topic", remapped(watched_node, topic), "--timeout", str(MATCH_TIMEOUT_S)],
         name="launch_gate",
+        additional_env=discovery_environment(),
         output="screen",
         sigterm_timeout=str(SIGINT_TIMEOUT_S),
         sigkill_timeout=str(SIGTERM_TIMEOUT_S),
@@ -148,7 +175,9 @@ def launch_setup(context):
 
     nodes = {
         "trajectory": ros_node("trajectory", [params_file]),
-        "simulator": ros_node("simulator", [params_file, {"mode": mode, "duration": duration}]),
+        # with a recorder: no step before it is matched on the 25 kHz topics it records (bringup's rule)
+        "simulator": ros_node("simulator", [params_file, {"mode": mode, "duration": duration,
+                                                          **recording_gate(params_file, record)}]),
         # lockstep: no tick before the reference, whatever the discovery order (bringup's rule)
         "idic_controller": ros_node(
             "idic_controller", [params_file, {"mode": "lockstep", "wait_for_reference": True} if lockstep
@@ -157,20 +186,20 @@ def launch_setup(context):
     if record:
         nodes["recorder"] = ros_node("recorder", [params_file, {"output": record}])
 
-    # bringup's order: the controller waits for the reference (lockstep), the real-time
-    # simulator for the controller (realtime)
+    # bringup's order: lockstep all together (the controller's wait_for_reference), the
+    # real-time simulator once the controller is up (realtime)
     if lockstep:
-        order, gated = ("recorder", "trajectory", "simulator"), "idic_controller"
+        order, gate = ("recorder", "trajectory", "simulator", "idic_controller"), None
     else:
-        order, gated = ("recorder", "trajectory", "idic_controller"), "simulator"
-    order = [name for name in order if name in nodes]
-    gate = gate_process(mode)
-    chain = [nodes[name] for name in order] + [gate]
+        order, gate = ("recorder", "trajectory", "idic_controller"), gate_process(mode)
+    chain = [nodes[name] for name in order if name in nodes] + ([gate] if gate else [])
 
     actions = []  # the handlers first, then the first process (its start event finds them)
     for previous, following in zip(chain, chain[1:]):
         actions.append(RegisterEventHandler(OnProcessStart(target_action=previous, on_start=[following])))
-    actions.append(RegisterEventHandler(OnProcessExit(target_action=gate, on_exit=start_after_gate(nodes[gated]))))
+    if gate is not None:
+        actions.append(RegisterEventHandler(OnProcessExit(target_action=gate,
+                                                          on_exit=start_after_gate(nodes["simulator"]))))
     for name, node in nodes.items():
         actions.append(RegisterEventHandler(OnProcessExit(target_action=node, on_exit=shutdown_on_exit(name))))
     actions.append(chain[0])

@@ -45,8 +45,10 @@ def test_realtime_plan_uses_the_realtime_controller_and_a_float_duration():
     plan = dict(bringup.Bringup(args(mode="realtime", duration=6, record="/tmp/bag")).commands(Path("/b")))
     assert list(plan) == ["recorder", "trajectory", "simulator", "idic_controller"]
     assert plan["idic_controller"][4:] == ["-p", "mode:=realtime", *CONTROLLER_REMAP_ARGS]
-    # a double; the real-time clock starts once discovery has matched the controller and trajectory
-    assert plan["simulator"][4:] == ["-p", "mode:=realtime", "-p", "wait_for_peers:=true", "-p", "duration:=6.0"]
+    # a double; the real-time clock starts once discovery has matched the controller and trajectory,
+    # and (recording) no step before the recorder is matched
+    assert plan["simulator"][4:] == ["-p", "mode:=realtime", "-p", "wait_for_subscribers:=[/joint_states,/ft_sensor/wrench]",
+                                     "-p", "wait_for_peers:=true", "-p", "duration:=6.0"]
     assert plan["recorder"][4:] == ["-p", "output:=/tmp/bag"]
 
 
@@ -103,3 +105,15 @@ def test_free_motion_error_stops_at_the_first_contact():
     assert metrics.figures(sim)["path_midpoint_time_s"] == 0.008
     no_contact = metrics.figures({"first_contact_time_s": math.inf, "peak_contact_force_N": 0.0})
     assert no_contact["first_contact_time_s"] == 0.012  # from the controller's force then
+
+
+def test_with_a_recorder_the_simulator_waits_for_it_on_the_state_topics_it_records(tmp_path):
+    plan = dict(bringup.Bringup(args(record="/tmp/bag")).commands(Path("/b")))
+    assert list(plan) == ["recorder", "trajectory", "simulator", "idic_controller"]
+    assert plan["simulator"][4:] == ["-p", "mode:=lockstep", "-p", "wait_for_subscribers:=[/joint_states,/ft_sensor/wrench]",
+                                     "-p", "driver_rate_copies:=false"]
+    # a recorder that records neither (the Panda test's topics): no wait, which would never end
+    params = tmp_path / "p.yaml"
+    params.write_text("recorder:\n  ros__parameters:\n    topics: [/idic/contact_force, /clock]\n")
+    plan = dict(bringup.Bringup(args(record="/tmp/bag", params_file=params)).commands(Path("/b")))
+    assert not any(a.startswith("wait_for_subscribers") for a in plan["simulator"])

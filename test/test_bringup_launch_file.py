@@ -57,6 +57,7 @@ class ExecuteProcess:
     def __init__(self, *, cmd, prefix=None, name=None, cwd=None, env=None, additional_env=None, **kwargs):
         _only(kwargs, EXECUTE_LOCAL_KWARGS | ACTION_KWARGS, "ExecuteProcess")
         self.cmd, self.process_name, self.kwargs = list(cmd), name, kwargs
+        self.additional_env = dict(additional_env or {})
         for key in ("sigterm_timeout", "sigkill_timeout"):
             if key in kwargs:  # a substitution: a string launch turns into a float
                 assert isinstance(kwargs[key], str), (key, kwargs[key])
@@ -67,7 +68,8 @@ class Node(ExecuteProcess):
     def __init__(self, *, executable, package=None, name=None, namespace=None, exec_name=None,
                  parameters=None, remappings=None, ros_arguments=None, arguments=None, **kwargs):
         _only(kwargs, EXECUTE_PROCESS_KWARGS | EXECUTE_LOCAL_KWARGS | ACTION_KWARGS, "Node")
-        super().__init__(cmd=[executable], **{k: v for k, v in kwargs.items() if k not in EXECUTE_PROCESS_KWARGS})
+        super().__init__(cmd=[executable], additional_env=kwargs.get("additional_env"),
+                         **{k: v for k, v in kwargs.items() if k not in EXECUTE_PROCESS_KWARGS})
         self.package, self.executable, self.node_name = package, executable, name
         self.parameters, self.remappings = list(parameters or []), list(remappings or [])
 
@@ -274,21 +276,49 @@ def test_arguments_and_their_defaults(launch_file):
     assert "recorder" not in play.names()
 
 
-def test_lockstep_controller_starts_after_the_reference(launch_file):
+def open_gate(play):
+    """Realtime: the gate saw the controller (lockstep has no gate)."""
+    if play.process("launch_gate") is not None:
+        play.exit("launch_gate", 0)
+
+
+def test_lockstep_nodes_start_together_the_controller_waiting_for_the_reference(launch_file):
     play = Play(launch_file, record="/tmp/run/bag", duration="6.6")
-    # one after the other (OnProcessStart), the controller held back by the gate
-    assert play.names() == ["recorder", "trajectory", "simulator", "launch_gate"]
-    assert gate_args(play.process("launch_gate"))[:2] == ("reference", "/idic/reference")
-    play.exit("launch_gate", 0)
-    assert play.names()[-1] == "idic_controller"
-    assert not play.is_shutdown  # the gate's exit is not a node's death
+    # one after the other (OnProcessStart), no gate: the controller's wait_for_reference
+    # holds its first tick until it has the path (bringup's rule)
+    assert play.names() == ["recorder", "trajectory", "simulator", "idic_controller"]
+    assert not play.is_shutdown
 
     params = f"{SHARE}/config/ddarm_idic.yaml"
     parameters = {play.name(p): p.parameters for p in play.started if hasattr(p, "node_name")}
-    assert parameters["simulator"] == [params, {"mode": "lockstep", "duration": 6.6}]
+    # with a recorder the simulator takes no step before it is matched (bringup --record's rule)
+    assert parameters["simulator"] == [params, {"mode": "lockstep", "duration": 6.6,
+                                                "wait_for_subscribers": ["/joint_states", "/ft_sensor/wrench"]}]
     assert parameters["idic_controller"] == [params, {"mode": "lockstep", "wait_for_reference": True}]
     assert parameters["trajectory"] == [params]
     assert parameters["recorder"] == [params, {"output": "/tmp/run/bag"}]
+    # without one it does not wait
+    play = Play(launch_file, duration="6.6")
+    assert play.process("simulator").parameters == [params, {"mode": "lockstep", "duration": 6.6}]
+
+
+@pytest.mark.parametrize("mode", ["lockstep", "realtime"])
+def test_every_process_gets_the_discovery_profile_unless_the_user_chose(launch_file, monkeypatch, mode):
+    for name in ("RMW_IMPLEMENTATION", "FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE",
+                 "DDARM_IDIC_DISCOVERY_PROFILE"):
+        monkeypatch.delenv(name, raising=False)
+    profile = {"FASTRTPS_DEFAULT_PROFILES_FILE": f"{SHARE}/config/fastdds_discovery.xml"}
+    play = Play(launch_file, record="/tmp/bag", mode=mode)
+    open_gate(play)
+    assert len(play.started) == 5 if mode == "realtime" else 4
+    assert all(p.additional_env == profile for p in play.started)
+    for variable, value in [("FASTDDS_DEFAULT_PROFILES_FILE", "/home/me/mine.xml"),
+                            ("RMW_IMPLEMENTATION", "rmw_cyclonedds_cpp"),
+                            ("DDARM_IDIC_DISCOVERY_PROFILE", "0")]:
+        with monkeypatch.context() as m:
+            m.setenv(variable, value)
+            play = Play(launch_file, mode=mode)
+            assert [p.additional_env for p in play.started] == [{}] * len(play.started), variable
 
 
 def test_realtime_simulator_starts_after_the_controller(launch_file):
@@ -303,23 +333,24 @@ def test_realtime_simulator_starts_after_the_controller(launch_file):
 
 
 def test_a_gate_that_fails_starts_nothing_and_ends_the_launch(launch_file):
-    play = Play(launch_file)
+    play = Play(launch_file, mode="realtime")
     play.exit("launch_gate", 1)
-    assert "idic_controller" not in play.names()
+    assert "simulator" not in play.names()
     assert play.shutdown_reasons == ["launch_gate exited with code 1"]
     # interrupted during the shutdown (SIGINT from launch): nothing more happens
-    play = Play(launch_file)
+    play = Play(launch_file, mode="realtime")
     play.exit("trajectory", 2)
     play.exit("launch_gate", 130)
-    assert "idic_controller" not in play.names()
+    assert "simulator" not in play.names()
     assert play.shutdown_reasons == ["trajectory exited with code 2"]
 
 
+@pytest.mark.parametrize("mode", ["lockstep", "realtime"])
 @pytest.mark.parametrize("name, code", [("idic_controller", 2), ("idic_controller", 0), ("simulator", 1),
                                         ("simulator", -9), ("trajectory", 0), ("recorder", 1)])
-def test_any_node_exit_ends_the_launch(launch_file, name, code):
-    play = Play(launch_file, record="/tmp/bag")
-    play.exit("launch_gate", 0)
+def test_any_node_exit_ends_the_launch(launch_file, mode, name, code):
+    play = Play(launch_file, record="/tmp/bag", mode=mode)
+    open_gate(play)
     play.exit(name, code)
     assert play.shutdown_reasons == [f"{name} exited with code {code}"]
     assert not play.timers
@@ -331,7 +362,6 @@ def test_any_node_exit_ends_the_launch(launch_file, name, code):
 
 def test_simulator_finishing_shuts_down_after_the_last_messages(launch_file):
     play = Play(launch_file, duration="6.6")
-    play.exit("launch_gate", 0)
     play.exit("simulator", 0)
     assert not play.is_shutdown  # not yet: the controller's last messages
     assert [t.period for t in play.timers] == [launch_file.LAST_MESSAGES_S]
@@ -345,7 +375,7 @@ def test_signal_timeouts_are_bringups_and_leave_the_recorder_time_to_close_its_b
     from ddarm_idic.tools.bringup import build_parser
 
     bringup = build_parser().parse_args([])
-    play = Play(launch_file, record="/tmp/bag")
+    play = Play(launch_file, record="/tmp/bag", mode="realtime")
     play.exit("launch_gate", 0)
     assert set(play.names()) == NODE_NAMES | {"launch_gate"}
     for process in play.started:
@@ -364,7 +394,7 @@ def test_signal_timeouts_are_bringups_and_leave_the_recorder_time_to_close_its_b
 def test_nodes_are_this_packages_executables_with_their_remaps(launch_file, monkeypatch):
     scripts = console_scripts()
     play = Play(launch_file, record="/tmp/bag")
-    play.exit("launch_gate", 0)
+    assert "launch_gate" not in play.names()
     for process in play.started:
         if play.name(process) == "launch_gate":
             continue
@@ -377,16 +407,17 @@ def test_nodes_are_this_packages_executables_with_their_remaps(launch_file, monk
         assert process.remappings == expected
         assert process.kwargs["output"] == "screen"
     # a remap of a gated topic is followed by the gate too
-    monkeypatch.setitem(launch_file.REMAPPINGS, "trajectory", [("/idic/reference", "/arm/reference")])
-    play = Play(launch_file)
-    assert play.process("trajectory").remappings == [("/idic/reference", "/arm/reference")]
-    assert gate_args(play.process("launch_gate"))[1] == "/arm/reference"
+    remaps = [*launch_file.REMAPPINGS["idic_controller"], ("/effort_controller/commands", "/arm/commands")]
+    monkeypatch.setitem(launch_file.REMAPPINGS, "idic_controller", remaps)
+    play = Play(launch_file, mode="realtime")
+    assert play.process("idic_controller").remappings == remaps
+    assert gate_args(play.process("launch_gate"))[1] == "/arm/commands"
 
 
 def test_launch_remaps_the_controller_as_bringup_does(launch_file):
     assert launch_file.REMAPPINGS["idic_controller"] == list(CONTROLLER_REMAPPINGS)
     # the gates watch topics no remap touches
-    for mode in ("lockstep", "realtime"):
+    for mode in launch_file.GATES:
         condition, node, topic = launch_file.GATES[mode]
         assert launch_file.remapped(node, topic) == topic
 
@@ -405,8 +436,21 @@ def test_launch_file_imports_only_launch_packages_and_the_standard_library():
     tree = ast.parse(LAUNCH.read_text())
     modules = {alias.name for n in ast.walk(tree) if isinstance(n, ast.Import) for alias in n.names}
     modules |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    # and of this package only bringup's rules for discovery and for the recorder's gate (one
+    # definition for bringup and the launch file), modules that import nothing heavy
+    light = {"ddarm_idic.tools.discovery_profile", "ddarm_idic.tools.recording_gate"}
+    assert light <= modules
+    modules -= light
     roots = {m.split(".")[0] for m in modules}
     assert roots <= {"launch", "launch_ros", "ament_index_python", "os", "sys"}, roots
+    import subprocess
+
+    loaded = subprocess.run([sys.executable, "-c", "import sys, ddarm_idic.tools.discovery_profile, "
+                             "ddarm_idic.tools.recording_gate; "
+                             "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+                             "('pinocchio', 'numpy', 'rclpy', 'numba')))"],
+                            capture_output=True, text=True, check=True).stdout.strip()
+    assert loaded == "[]"
 
 
 def test_setup_installs_the_launch_file():

@@ -58,6 +58,7 @@ import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
@@ -335,6 +336,13 @@ class SimulatorNode(Node):
           "/effort_controller/commands, a subscriber of the states it takes) and, with sim stamps, "
           "/clock has two subscribers (controller and trajectory node): a real-time run does not "
           "begin before discovery has connected its nodes (bringup sets it)", read_only=True)
+        d(self, "wait_for_subscribers", [],
+          "topics of this node's publishers (/joint_states, /ft_sensor/wrench, /clock, "
+          "/simulator/driver_rate/*) that must each have a matched subscription before anything is "
+          "published (no t = 0 state, no /clock), so that a recorder started with the simulator gets "
+          "every step whatever discovery's timing; any subscriber counts, so name topics only the "
+          "recorder reads: bringup --record sets the 25 kHz topics the recorder records; empty: no wait",
+          read_only=True, empty_type=Parameter.Type.STRING_ARRAY)
         d(self, "wrench_frame", "ee_link",
           "frame /ft_sensor/wrench is expressed in (the force acts at the ee_frame origin)",
           read_only=True)
@@ -351,6 +359,7 @@ class SimulatorNode(Node):
             "lockstep_timeout": P.non_negative,
             "on_lockstep_timeout": P.one_of(TIMEOUT_ACTIONS),
             "duration": P.non_negative,
+            "wait_for_subscribers": self._published_topics_check,
             "initial_ee_position": P.length(task_m, P.finite),
             "initial_joint_positions": lambda v: None
             if len(v) == 0
@@ -559,6 +568,7 @@ class SimulatorNode(Node):
 
     def run(self, executor):
         """Integrate until ``duration`` (returns True) or shutdown (raises)."""
+        self._wait_for_subscribers(executor, list(self.get_parameter("wait_for_subscribers").value))
         if self.mode == "realtime" and self.get_parameter("wait_for_peers").value:
             self._wait_for_peers(executor)
         self.wall_start = time.monotonic()
@@ -570,6 +580,42 @@ class SimulatorNode(Node):
             self._run_realtime(executor)
         self.log_summary()
         return True
+
+    def _publishers_by_topic(self) -> dict:
+        """This node's publishers by their interface names (docs/interfaces.md)."""
+        return {"/joint_states": self.state_pub, "/ft_sensor/wrench": self.wrench_pub, "/clock": self.clock_pub,
+                DRIVER_RATE_STATE_TOPIC: self.driver_rate_state_pub,
+                DRIVER_RATE_WRENCH_TOPIC: self.driver_rate_wrench_pub}
+
+    @staticmethod
+    def _published_topics_check(value):
+        known = ("/joint_states", "/ft_sensor/wrench", "/clock", DRIVER_RATE_STATE_TOPIC, DRIVER_RATE_WRENCH_TOPIC)
+        unknown = [t for t in value if t not in known]
+        if unknown:
+            return f"{unknown} not among the simulator's topics {list(known)}"
+        return None
+
+    def _wait_for_subscribers(self, executor, topics):
+        """``wait_for_subscribers``: nothing is published (no t = 0 state, no /clock) until each
+        named writer is matched with a reader: a recorder matched after the first steps would miss
+        them (these writers are VOLATILE).  Matched, not merely seen in the graph: a reader only
+        gets what a writer sends after the writer has matched it."""
+        if not topics:
+            return
+        publishers = self._publishers_by_topic()
+        counts = lambda: {t: publishers[t].get_subscription_count() for t in topics}  # noqa: E731
+        text = lambda c: ", ".join(f"{t} {n}" for t, n in c.items())  # noqa: E731
+        since = reported = time.monotonic()
+        while min(counts().values()) < 1:
+            executor.spin_once(timeout_sec=0.01)
+            now = time.monotonic()
+            if now - reported >= RTF_LOG_PERIOD:
+                reported = now
+                self.get_logger().info(
+                    f"waiting {now - since:.0f} s for a matched subscriber of each of {list(topics)} "
+                    f"(now: {text(counts())}) before the first step (wait_for_subscribers)")
+        self.get_logger().info(
+            f"subscribers matched after {time.monotonic() - since:.2f} s ({text(counts())}); starting")
 
     def _peers_matched(self) -> bool:
         state_pub = self.driver_rate_state_pub if self.driver_rate_copies else self.state_pub

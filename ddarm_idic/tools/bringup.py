@@ -1,11 +1,13 @@
 """`bringup`: start the ddarm_idic nodes as separate processes and stop them all cleanly.
 
 Starts ``trajectory``, ``simulator`` and ``idic_controller`` (and first ``recorder``
-with ``--record PATH``), each with ``--ros-args --params-file CONFIG``; the controller
-last, once bringup has seen the reference (so the path is stamped from t = 0 of the
-paused lockstep simulator), with ``wait_for_reference`` in lockstep (so the controller has
-the path from its first tick, whatever the order in which discovery delivers the
-simulator's first state and the reference):
+with ``--record PATH``), each with ``--ros-args --params-file CONFIG``; in lockstep all at
+once (their start-ups overlap), the controller with ``wait_for_reference`` (the paused
+simulator stamps the path from t = 0, and the controller has it from its first tick,
+whatever the order in which start-up and discovery deliver the simulator's first state and
+the reference), and with ``--record`` the simulator with ``wait_for_subscribers`` set to the
+25 kHz topics the recorder records (no step before the recorder is matched on them, so the bag
+has every step from t = 0; :mod:`ddarm_idic.tools.recording_gate`):
 
 * ``--mode lockstep`` (default): simulator and controller in lockstep;
   ``--mode realtime``: simulator ``mode:=realtime``, controller ``mode:=realtime``; the
@@ -54,6 +56,9 @@ import sys
 import threading
 import time
 from pathlib import Path
+
+from ddarm_idic.tools.discovery_profile import PROFILE_VARIABLE, discovery_profile
+from ddarm_idic.tools.recording_gate import recorded_state_topics
 
 NODES = ("trajectory", "idic_controller", "simulator")
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -272,6 +277,9 @@ class Bringup:
             cmds.append(("recorder", base("recorder") + ["-p", f"output:={a.record}"]))
         cmds.append(("trajectory", base("trajectory")))
         sim = base("simulator") + ["-p", f"mode:={a.mode}"]
+        gated = recorded_state_topics(a.params_file) if a.record else []
+        if gated:  # the recorder starts with the others: no step before it is matched
+            sim += ["-p", f"wait_for_subscribers:=[{','.join(gated)}]"]
         if lockstep:  # the control-rate copies once the controller has the reference (start())
             sim += ["-p", "driver_rate_copies:=false"]
         else:  # the real-time clock starts once discovery has connected controller and trajectory
@@ -289,13 +297,18 @@ class Bringup:
         return cmds
 
     def start(self, bin_dir: Path):
-        """Start the nodes: recorder, trajectory, simulator, then the controller.
+        """Start the nodes: recorder, trajectory, simulator and the controller.
 
-        In lockstep nothing moves before the controller's first command, so the simulator
-        sits at t = 0 re-publishing /clock until then: the trajectory node sees t = 0 and
-        stamps the path start at exactly start_delay, and bringup waits until it sees that
-        reference before starting the controller, which then has the path from its first
-        tick.  Returns False when a signal or a dead child interrupted the wait.
+        In lockstep all at once (their start-ups overlap: the controller's import, model load
+        and warm-up are the longest): nothing moves before the controller's first command, so
+        the simulator sits at t = 0 re-publishing /clock until then and the trajectory node
+        stamps the path start at exactly start_delay; the controller (``wait_for_reference``)
+        does not tick before it has that reference, and gets no state before bringup turns the
+        simulator's copies on (once the controller logs the reference), so its first tick is
+        the t = 0 state with the path whatever the order of the start-ups and of discovery.
+        With ``--record`` the simulator publishes nothing before the recorder is matched
+        (``wait_for_subscribers``).  Realtime: the simulator once the controller is up.
+        Returns False when a signal or a dead child interrupted the wait.
         """
         commands = self.commands(bin_dir)
         realtime = self.args.mode != "lockstep"
@@ -306,8 +319,6 @@ class Bringup:
             order = {"simulator": 2, "idic_controller": 1}
             commands.sort(key=lambda nc: order.get(nc[0], 0))
         for name, cmd in commands:
-            if name == "idic_controller" and not realtime and not self.wait_for_reference():
-                return False
             if name == "simulator" and realtime and not self.wait_for_controller():
                 return False
             gate_copies = name == "idic_controller" and not realtime
@@ -319,17 +330,6 @@ class Bringup:
             if gate_copies:
                 self.controller = child
             self.say(f"started {name} (pid {child.pid})")
-        return True
-
-    def wait_for_reference(self) -> bool:
-        deadline = time.monotonic() + self.args.match_timeout
-        while time.monotonic() < deadline:
-            if self.metrics.reference is not None:
-                return True
-            if self.signals or any(c.poll() is not None for c in self.children):
-                return False
-            self.spin(0.05)
-        self.say(f"no /idic/reference after {self.args.match_timeout:g} s; starting the controller anyway")
         return True
 
     def wait_for_controller(self) -> bool:
@@ -624,7 +624,9 @@ def build_parser():
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help="write metrics_nodes.json into DIR")
     parser.add_argument("--match-timeout", type=float, default=30.0,
-                        help="s to wait for /idic/reference before starting the controller anyway")
+                        help="s to wait (lockstep) for the controller's reference before turning the "
+                             "simulator's copies on anyway, (realtime) for the controller before "
+                             "starting the simulator anyway")
     parser.add_argument("--sigint-timeout", type=float, default=3.0,
                         help="s to wait after SIGINT before SIGTERM (the recorder gets 4x)")
     parser.add_argument("--sigterm-timeout", type=float, default=1.5,
@@ -632,8 +634,21 @@ def build_parser():
     return parser
 
 
+def configure_discovery(environ) -> str | None:
+    """The discovery settings of the simulated setup, in ``environ`` (bringup's own, inherited by
+    the nodes): ROS_AUTOMATIC_DISCOVERY_RANGE LOCALHOST unless set, and the Fast DDS discovery
+    profile where it applies (:mod:`ddarm_idic.tools.discovery_profile`); returns the profile."""
+    environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or "LOCALHOST"
+    profile = discovery_profile(environ)
+    if profile:
+        environ[PROFILE_VARIABLE] = profile
+    return profile
+
+
 def main(argv=None) -> int:
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or "LOCALHOST"
+    profile = configure_discovery(os.environ)  # for bringup's own participant and the children
+    if profile:
+        print(f"[bringup] Fast DDS discovery profile: {profile}", flush=True)
     args = build_parser().parse_args(argv)
     if not args.params_file.is_file():
         print(f"bringup: error: parameter file '{args.params_file}' does not exist", file=sys.stderr)

@@ -1,15 +1,15 @@
 """`python3 -m ddarm_idic.tools.launch_gate`: wait for what bringup waits for before the next node.
 
-The launch file (``launch/ddarm_idic.launch.py``) starts the gated node when this process
-exits 0, exactly as ``bringup`` gates its start (``ddarm_idic/tools/bringup.py``):
+A launch file starts the gated node when this process exits 0, as ``bringup`` gates its
+start (``ddarm_idic/tools/bringup.py``):
 
-* ``reference`` (lockstep): until a ``/idic/reference`` message is received (RELIABLE +
-  TRANSIENT_LOCAL, as the trajectory node publishes it).  The lockstep simulator sits at
-  t = 0 until the first command, so the path is stamped from t = 0 and the controller,
-  started afterwards, has it from its first tick.
-* ``controller`` (realtime): until the graph shows a publisher of
-  ``/effort_controller/commands`` (the controller has finished its set-up and warm-up),
-  so that a real-time simulator, which waits for nobody, does not run uncontrolled.
+* ``controller`` (realtime; ``launch/ddarm_idic.launch.py`` uses it): until the graph shows a
+  publisher of ``/effort_controller/commands`` (the controller has finished its set-up and
+  warm-up), so that a real-time simulator, which waits for nobody, does not run uncontrolled.
+* ``reference``: until a ``/idic/reference`` message is received (RELIABLE + TRANSIENT_LOCAL,
+  as the trajectory node publishes it), for a launch file of your own that starts a node once
+  the path exists (the package's lockstep start needs none: the controller's
+  ``wait_for_reference`` holds its first tick until it has the path).
 
 Exit code 0 when the condition is met, and also after ``--timeout`` s with a message (bringup
 then starts the node anyway); 130 when interrupted (the launch is shutting down: the gated

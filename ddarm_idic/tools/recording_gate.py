@@ -1,0 +1,44 @@
+"""Which of the simulator's 25 kHz topics the recorder of a parameter file records.
+
+``bringup --record`` and the launch file with ``record:=`` start the recorder together with the
+simulator and set the simulator's ``wait_for_subscribers`` to these topics: no step before the
+recorder is matched on each of them, so the bag has every step from t = 0.  Only the topics the
+recorder reads and nobody else does in the simulated setup (the controller takes the simulator's
+control-rate copies): a topic the recorder does not record would hold the simulator forever.
+Kept free of heavy imports: the launch file imports it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+#: the simulator's 25 kHz topics (ddarm_idic.nodes.simulator), all in the recorder's default topics
+STATE_TOPICS = ("/joint_states", "/ft_sensor/wrench")
+
+
+def recorder_topics(params_file) -> list | None:
+    """The recorder's ``topics`` in ``params_file`` (its own section over ``/**``), or None when
+    the file sets none (the recorder's default topics apply) or cannot be read (the nodes then
+    stop with their own error)."""
+    import yaml
+
+    try:
+        config = yaml.safe_load(Path(params_file).read_text()) or {}
+    except (OSError, yaml.YAMLError):
+        return None
+    if not isinstance(config, dict):
+        return None
+    topics = None
+    for key in sorted(config, key=lambda k: k.strip("/") != "**"):  # "/**" first, the node's own last
+        name = key.strip("/")
+        if name == "**" or name.split("/")[-1] == "recorder":
+            value = ((config[key] or {}).get("ros__parameters") or {}).get("topics")
+            if value is not None:
+                topics = list(value)
+    return topics
+
+
+def recorded_state_topics(params_file) -> list:
+    """The 25 kHz topics the recorder of ``params_file`` records (both with its default topics)."""
+    topics = recorder_topics(params_file)
+    return [t for t in STATE_TOPICS if topics is None or t in topics]
