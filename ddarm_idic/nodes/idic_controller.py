@@ -64,8 +64,15 @@ from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes
 from ddarm_idic.core.reference import ReferenceError, SampledReference
 from ddarm_idic.nodes.executors import make_executor
 from ddarm_idic.nodes import params as P
-from ddarm_idic.nodes.qos import RECORD_QOS
+from ddarm_idic.nodes.qos import COMMAND_QOS, RECORD_QOS
 from ddarm_idic.nodes.rclpy_internal import TakeOnlySubscription
+from ddarm_idic.nodes.serialized import (
+    effort_joint_state_template,
+    float64_array_template,
+    float64_template,
+    vector3_stamped_template,
+    wrench_template,
+)
 from ddarm_idic.runtime import tick_rules
 from ddarm_idic.runtime import watchdog as W
 from ddarm_idic.runtime.command_shaper import CommandShaper
@@ -95,6 +102,7 @@ NODE_NAME = "idic_controller"
 WRENCH_POLL = 0.0005
 #: Period (wall, steady clock) of the watchdog and graph checks.
 WATCHDOG_PERIOD = 0.01
+LOCKSTEP_WATCHDOG_PERIOD = 0.1  # s (steady clock): lockstep's watchdog only logs
 #: Lockstep: a wait (for a state or a wrench) is reported after this much wall time.
 LOCKSTEP_WAIT_WARNING = 2.0
 #: Minimum interval (wall) between two log lines of the same kind.
@@ -105,6 +113,7 @@ SLOW_TICK = 0.05
 ALIVE_STEP_NS = 1_000_000
 #: Assumed integration step (ns) for the "minus half a step" tolerance of the lockstep rule.
 INTEGRATION_STEP_NS = 40_000
+NS = 1_000_000_000
 #: | |q| - 1 | allowed for the unit quaternion R_d of a reference point.
 QUATERNION_TOLERANCE = 1e-6
 
@@ -426,7 +435,7 @@ class IdicControllerNode(Node):
         self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor)
         pub = self.create_publisher
         # the command a driver acts on: volatile, a driver that joins late must never get old ones
-        self._cmd_pub = pub(Float64MultiArray, "/effort_controller/commands", 10)
+        self._cmd_pub = pub(Float64MultiArray, "/effort_controller/commands", COMMAND_QOS)
         # The record of the run (the stamped command copy and the diagnostics) keeps its last
         # ticks for late readers (ddarm_idic/nodes/qos.py): with a volatile writer a fast lockstep
         # run lost its first 0.7-2 s in a recorder that discovery matched after the first ticks.
@@ -439,18 +448,22 @@ class IdicControllerNode(Node):
         self._null_ref_pub = pub(Float64MultiArray, "/idic/null_velocity_reference", RECORD_QOS)
         self._manip_pub = pub(Float64, "/idic/manipulability", RECORD_QOS)
         self._force_pub = pub(WrenchStamped, "/idic/contact_force", RECORD_QOS)
-        self._cmd_msg = Float64MultiArray()
-        self._cmd_stamped = JointState(name=list(self.joints))
-        self._error_msg = Vector3Stamped()
-        self._error_msg.header.frame_id = self.base_frame
-        self._orientation_error_msg = Vector3Stamped()
-        self._orientation_error_msg.header.frame_id = self.base_frame
-        self._null_msg, self._null_ref_msg = Float64MultiArray(), Float64MultiArray()
-        self._manip_msg = Float64()
-        self._force_msg = WrenchStamped()
-        self._force_msg.header.frame_id = self.base_frame
+        # every tick's messages serialized once, values and stamps patched in place and the bytes
+        # published (ddarm_idic/nodes/serialized.py): half the CPU of publishing message objects
+        n, r = len(self.joints), self.arm.r
+        self._cmd_out = float64_array_template(n)
+        self._cmd_stamped_out = effort_joint_state_template(self.joints)
+        self._error_out = vector3_stamped_template(self.base_frame)
+        self._orientation_error_out = vector3_stamped_template(self.base_frame)
+        self._null_out, self._null_ref_out = float64_array_template(r), float64_array_template(r)
+        self._manip_out = float64_template()
+        self._force_out = wrench_template(self.base_frame)
+        self._error6, self._force6 = np.zeros(6), np.zeros(6)  # rows outside the task stay 0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(WATCHDOG_PERIOD, self._guarded(self._on_watchdog), clock=steady)
+        # lockstep: the watchdog only logs (waits are for sim time, never acted on): 10 Hz is
+        # plenty, and each wake-up of the process costs CPU; real time: stale inputs within 10 ms
+        watchdog_period = LOCKSTEP_WATCHDOG_PERIOD if self.mode == "lockstep" else WATCHDOG_PERIOD
+        self.create_timer(watchdog_period, self._guarded(self._on_watchdog), clock=steady)
         self._wrench_retry = self.create_timer(WRENCH_POLL, self._guarded(self._on_wrench_retry),
                                                clock=steady, autostart=False)
         if self.mode == "timer":
@@ -648,8 +661,9 @@ class IdicControllerNode(Node):
             return
         if decision == tick_rules.RESEND:
             if self._cached is not None:
-                self._cmd_msg.data = self._cached
-                self._cmd_pub.publish(self._cmd_msg)
+                out = self._cmd_out  # the command again, not its record /idic/command
+                out.fields[0][:] = self._cached
+                self._cmd_pub.handle.publish_raw(out.buffer)
                 rule.resent(self._cmd_pub.get_subscription_count() > 0)
             return
         state = self._accept_state(raw)
@@ -815,41 +829,42 @@ class IdicControllerNode(Node):
         return self._taken_stamp if self.mode == "timer" else tick_stamp
 
     def _publish_command(self, command, stamp):
-        self._cmd_msg.data = command
-        self._cmd_pub.publish(self._cmd_msg)
-        msg = self._cmd_stamped
-        P.set_stamp(msg.header.stamp, stamp)
-        msg.effort = command
-        self._cmd_stamped_pub.publish(msg)
+        out = self._cmd_out
+        out.fields[0][:] = command
+        self._cmd_pub.handle.publish_raw(out.buffer)
+        out = self._cmd_stamped_out
+        out.fields[0][:] = command
+        out.set_stamp(*divmod(int(stamp), NS))
+        self._cmd_stamped_pub.handle.publish_raw(out.buffer)
 
     def _publish_outputs(self, result, stamp):
         out, axes = result.out, self.arm.task_axes
         # twist rows 0-2: the position error / the force; rows 3-5: the orientation error
         # (rotation vector, rad) / the moment; rows outside the task stay 0
-        error, force = [0.0] * 6, [0.0] * 6
-        for k, axis in enumerate(axes):
-            error[axis] = float(result.error[k])
-            force[axis] = float(out.f[k])
-        msg = self._error_msg
-        P.set_stamp(msg.header.stamp, stamp)
-        msg.vector.x, msg.vector.y, msg.vector.z = error[:3]
-        self._error_pub.publish(msg)
+        error, force = self._error6, self._force6
+        error[axes] = result.error
+        force[axes] = out.f
+        sec, nanosec = divmod(int(stamp), NS)
+        msg = self._error_out
+        msg.fields[0][:] = error[:3]
+        msg.set_stamp(sec, nanosec)
+        self._error_pub.handle.publish_raw(msg.buffer)
         if self._orientation_error_pub is not None:
-            msg = self._orientation_error_msg
-            P.set_stamp(msg.header.stamp, stamp)
-            msg.vector.x, msg.vector.y, msg.vector.z = error[3:]
-            self._orientation_error_pub.publish(msg)
-        self._null_msg.data = out.dx_N.tolist()
-        self._null_pub.publish(self._null_msg)
-        self._null_ref_msg.data = out.dx_Nd.tolist()
-        self._null_ref_pub.publish(self._null_ref_msg)
-        self._manip_msg.data = float(out.manipulability)
-        self._manip_pub.publish(self._manip_msg)
-        msg = self._force_msg
-        P.set_stamp(msg.header.stamp, stamp)
-        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = force[:3]
-        msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = force[3:]
-        self._force_pub.publish(msg)
+            msg = self._orientation_error_out
+            msg.fields[0][:] = error[3:]
+            msg.set_stamp(sec, nanosec)
+            self._orientation_error_pub.handle.publish_raw(msg.buffer)
+        self._null_out.fields[0][:] = out.dx_N
+        self._null_pub.handle.publish_raw(self._null_out.buffer)
+        self._null_ref_out.fields[0][:] = out.dx_Nd
+        self._null_ref_pub.handle.publish_raw(self._null_ref_out.buffer)
+        self._manip_out.fields[0][0] = out.manipulability
+        self._manip_pub.handle.publish_raw(self._manip_out.buffer)
+        msg = self._force_out
+        msg.fields[0][:] = force[:3]
+        msg.fields[1][:] = force[3:]
+        msg.set_stamp(sec, nanosec)
+        self._force_pub.handle.publish_raw(msg.buffer)
 
     # ------------------------------------------------------------------ watchdog
 

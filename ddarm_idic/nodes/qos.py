@@ -5,7 +5,7 @@
 first ticks (the recorder, bringup's figures) gets them replayed on match, and a reader that
 lags still gets every tick; VOLATILE readers match as well and get only new messages
 (docs/interfaces.md).  ``/effort_controller/commands`` is not part of it: a driver that joins
-late must never get an old command.
+late must never get an old command (:data:`COMMAND_QOS`, VOLATILE).
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -14,3 +14,12 @@ RECORD_DEPTH = 1000
 RECORD_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+#: ``/effort_controller/commands``: VOLATILE (a driver that joins late never gets an old command),
+#: but the writer keeps as many ticks as the record for a reliable reader that lags: with depth 10
+#: a recorder starved of CPU for 40 ms of ticks (the lockstep nodes all starting at once under
+#: load) lost 20 commands from its bag.  A driver keeps what its own reader depth says (the
+#: newest, usually): nothing old is applied because the writer kept more.
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)

@@ -34,7 +34,7 @@ are taken from the subscription directly (lockstep: waited for on a wait set of 
 command subscription alone), parameter services are served by ``spin_once`` between
 ticks (lockstep: at most every 50 ms of wall time, an executor turn costs ~0.5 ms), and
 the step publishes pre-serialized messages: each message is serialized once by rclpy
-(:class:`SerializedTemplate`), then its stamp and float64 fields are patched in place in
+(:class:`ddarm_idic.nodes.serialized.SerializedTemplate`), then its stamp and float64 fields are patched in place in
 the CDR bytes (numpy views) and the bytes published
 (``rclpy_internal.serialized_publisher``): half the CPU of publishing a message object.
 
@@ -48,7 +48,6 @@ from __future__ import annotations
 import array
 import math
 import signal
-import struct
 import sys
 import time
 
@@ -60,7 +59,6 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -73,6 +71,7 @@ from ddarm_idic.core.robots import ARMS
 from ddarm_idic.core.simulation import INTEGRATORS, ArmSimulator
 from ddarm_idic.nodes import params as P
 from ddarm_idic.nodes.rclpy_internal import SubscriptionWaitSet, serialized_publisher, take
+from ddarm_idic.nodes.serialized import _STAMP, joint_state_template, wrench_template
 
 NODE_NAME = "simulator"
 MODES = ("lockstep", "realtime")
@@ -105,87 +104,6 @@ DRIVER_RATE_QOS = QoSProfile(
 CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE
 )
-
-
-_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time in little-endian CDR: int32 sec, uint32 nanosec
-_MARK_SEC, _MARK_NANOSEC = 0x13579BDF, 0x2468ACE0  # marker stamp (nanosec < 1e9)
-
-
-def _marker(i: int) -> float:
-    """The i-th marker value: a float64 no real field holds (tiny, negative, distinct)."""
-    return -math.ldexp(1.0 + i / 1024.0, -1000)
-
-
-class SerializedTemplate:
-    """A message serialized once by rclpy, whose header stamp and float64 fields are patched in
-    place in its CDR bytes (``buffer``, a bytearray published as it is).
-
-    ``fill(msg, marker)`` must set every patchable float64 field of ``msg`` from
-    ``marker(i)`` (i = 0, 1, ...) and return the list of field lengths; the offsets are found by
-    serializing the message with those marker values and a marker stamp, so the layout is
-    rclpy's own (alignment included), never computed here.  The variable-size fields (names,
-    frame_id) are fixed at construction.  ``fields`` are numpy views into ``buffer``, one per
-    length, in ``fill``'s order; :meth:`set_stamp` patches the stamp.
-    """
-
-    def __init__(self, msg, header, fill):
-        header.stamp.sec, header.stamp.nanosec = _MARK_SEC, _MARK_NANOSEC
-        lengths = fill(msg, _marker)
-        buffer = bytearray(serialize_message(msg))
-        if buffer[:2] != b"\x00\x01":  # encapsulation CDR_LE: the markers are little endian
-            raise RuntimeError(f"unexpected CDR encapsulation {bytes(buffer[:4])!r}")
-        self.stamp_offset = self._find(buffer, _STAMP.pack(_MARK_SEC, _MARK_NANOSEC), "stamp")
-        self.fields = []
-        index = 0
-        for length in lengths:
-            offset = self._find(buffer, struct.pack("<d", _marker(index)), f"value {index}")
-            for k in range(1, length):  # a field's values are consecutive float64s
-                if self._find(buffer, struct.pack("<d", _marker(index + k)), f"value {index + k}") != offset + 8 * k:
-                    raise RuntimeError(f"field {len(self.fields)} of {type(msg).__name__} is not contiguous")
-            view = np.ndarray((length,), dtype="<f8", buffer=buffer, offset=offset)
-            view[:] = 0.0
-            self.fields.append(view)
-            index += length
-        self.buffer = buffer
-        self.set_stamp(0, 0)
-
-    @staticmethod
-    def _find(buffer, pattern, what):
-        offset = buffer.find(pattern)
-        if offset < 0 or buffer.find(pattern, offset + 1) >= 0:
-            raise RuntimeError(f"cannot locate the {what} in the serialized message")
-        return offset
-
-    def set_stamp(self, sec: int, nanosec: int):
-        _STAMP.pack_into(self.buffer, self.stamp_offset, sec, nanosec)
-
-
-def joint_state_template(names) -> SerializedTemplate:
-    """JointState with ``names``; fields: position, velocity, effort."""
-    msg = JointState()
-    msg.name = list(names)
-
-    def fill(m, marker):
-        n = len(names)
-        m.position = [marker(i) for i in range(n)]
-        m.velocity = [marker(n + i) for i in range(n)]
-        m.effort = [marker(2 * n + i) for i in range(n)]
-        return [n, n, n]
-
-    return SerializedTemplate(msg, msg.header, fill)
-
-
-def wrench_template(frame_id: str) -> SerializedTemplate:
-    """WrenchStamped in ``frame_id``; fields: force (x, y, z), torque (x, y, z)."""
-    msg = WrenchStamped()
-    msg.header.frame_id = frame_id
-
-    def fill(m, marker):
-        f, t = m.wrench.force, m.wrench.torque
-        f.x, f.y, f.z, t.x, t.y, t.z = (marker(i) for i in range(6))
-        return [3, 3]
-
-    return SerializedTemplate(msg, msg.header, fill)
 
 
 class SimulatorNode(Node):

@@ -51,6 +51,7 @@ import math
 import os
 import re
 import signal
+import struct
 import subprocess
 import sys
 import threading
@@ -169,6 +170,24 @@ class Child:
             pass
 
 
+_STAMP = struct.Struct("<iI")
+_LENGTH = struct.Struct("<I")
+
+
+def stamped_doubles(raw: bytes, count: int):
+    """(stamp ns, the first ``count`` float64 after the header) of a serialized message whose
+    fields are a std_msgs/Header then float64s (Vector3Stamped, WrenchStamped), read from the
+    little-endian CDR bytes: the 4-byte encapsulation, stamp (int32 sec, uint32 nanosec),
+    frame_id (uint32 length with the terminating NUL, then the characters), then the doubles
+    aligned to 8 bytes from the start of the body.  None for another encoding."""
+    if raw[:2] != b"\x00\x01":  # not CDR little endian
+        return None
+    sec, nanosec = _STAMP.unpack_from(raw, 4)
+    (length,) = _LENGTH.unpack_from(raw, 12)
+    offset = ((16 + length - 4 + 7) & ~7) + 4
+    return sec * NS + nanosec, struct.unpack_from(f"<{count}d", raw, offset)
+
+
 class Metrics:
     """Collects |e| and |f| from the controller's 250 Hz topics (stamp ns, value)."""
 
@@ -197,6 +216,30 @@ class Metrics:
         f = msg.wrench.force
         with self.lock:
             self.forces.append((s.sec * NS + s.nanosec, math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)))
+
+    def on_error_raw(self, raw: bytes):
+        """:meth:`on_error` of a serialized Vector3Stamped (no message object per tick)."""
+        values = stamped_doubles(raw, 3)
+        if values is None:
+            from geometry_msgs.msg import Vector3Stamped
+            from rclpy.serialization import deserialize_message
+
+            return self.on_error(deserialize_message(raw, Vector3Stamped))
+        stamp, (x, y, z) = values
+        with self.lock:
+            self.errors.append((stamp, math.sqrt(x * x + y * y + z * z)))
+
+    def on_force_raw(self, raw: bytes):
+        """:meth:`on_force` of a serialized WrenchStamped (its first three doubles: the force)."""
+        values = stamped_doubles(raw, 3)
+        if values is None:
+            from geometry_msgs.msg import WrenchStamped
+            from rclpy.serialization import deserialize_message
+
+            return self.on_force(deserialize_message(raw, WrenchStamped))
+        stamp, (x, y, z) = values
+        with self.lock:
+            self.forces.append((stamp, math.sqrt(x * x + y * y + z * z)))
 
     def figures(self, sim_summary):
         """Scenario figures from the topics and the simulator summary (None where unknown)."""
@@ -400,8 +443,11 @@ class Bringup:
         # the controller keeps its last ticks of these for late readers (TRANSIENT_LOCAL): the
         # figures have every tick even when discovery matched us after the first ones
         from ddarm_idic.nodes.qos import RECORD_QOS as qos
-        self.node.create_subscription(Vector3Stamped, "/idic/task_error", self.metrics.on_error, qos)
-        self.node.create_subscription(WrenchStamped, "/idic/contact_force", self.metrics.on_force, qos)
+        # serialized (raw): the figures need a stamp and three doubles of each of 2 x 250 messages
+        # per second of sim time, not message objects (half of bringup's CPU while running)
+        self.node.create_subscription(Vector3Stamped, "/idic/task_error", self.metrics.on_error_raw, qos, raw=True)
+        self.node.create_subscription(WrenchStamped, "/idic/contact_force", self.metrics.on_force_raw, qos,
+                                      raw=True)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.node.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
