@@ -219,27 +219,24 @@ class Metrics:
 
     def on_error_raw(self, raw: bytes):
         """:meth:`on_error` of a serialized Vector3Stamped (no message object per tick)."""
-        values = stamped_doubles(raw, 3)
-        if values is None:
-            from geometry_msgs.msg import Vector3Stamped
-            from rclpy.serialization import deserialize_message
-
-            return self.on_error(deserialize_message(raw, Vector3Stamped))
-        stamp, (x, y, z) = values
-        with self.lock:
-            self.errors.append((stamp, math.sqrt(x * x + y * y + z * z)))
+        self._append_raw(raw, self.errors, "Vector3Stamped", self.on_error)
 
     def on_force_raw(self, raw: bytes):
         """:meth:`on_force` of a serialized WrenchStamped (its first three doubles: the force)."""
+        self._append_raw(raw, self.forces, "WrenchStamped", self.on_force)
+
+    def _append_raw(self, raw, series, type_name, on_message):
+        """(stamp, |first three doubles|) of ``raw`` onto ``series``; another encoding than
+        little-endian CDR is deserialized and given to ``on_message``."""
         values = stamped_doubles(raw, 3)
         if values is None:
-            from geometry_msgs.msg import WrenchStamped
+            import geometry_msgs.msg
             from rclpy.serialization import deserialize_message
 
-            return self.on_force(deserialize_message(raw, WrenchStamped))
+            return on_message(deserialize_message(raw, getattr(geometry_msgs.msg, type_name)))
         stamp, (x, y, z) = values
         with self.lock:
-            self.forces.append((stamp, math.sqrt(x * x + y * y + z * z)))
+            series.append((stamp, math.sqrt(x * x + y * y + z * z)))
 
     def figures(self, sim_summary):
         """Scenario figures from the topics and the simulator summary (None where unknown)."""
