@@ -566,12 +566,18 @@ class Bringup:
         a = self.args
         bin_dir = find_executable_dir(NODES + (("recorder",) if a.record else ()))
         self.install_signal_handlers()
-        self.start_ros()
+        lockstep = a.mode == "lockstep"
+        if not lockstep:  # realtime: the simulator starts once bringup sees the controller
+            self.start_ros()
         wall_start = time.monotonic()
         reason = None
         code = 0
         try:
             self.start(bin_dir)
+            if lockstep:
+                # after the nodes: their start-ups (seconds) overlap bringup's own rclpy set-up,
+                # and what bringup reads is latched or replayed to a late reader (TRANSIENT_LOCAL)
+                self.start_ros()
             while reason is None:
                 self.spin(0.05)
                 self._open_copies()
