@@ -5,10 +5,10 @@
   is set and the RMW is Fast DDS; see docs/nodes.md, "Discovery").
 
   Why: a node that is busy for a second after creating its participant (importing, loading the
-  model, compiling or loading kernels: the controller's warm-up) was, in about 4 runs of 10 on the
-  2-core machine, discovered by the nodes already running only at their next periodic participant
-  announcement, 1.4-2.7 s later with Fast DDS's defaults (5 initial announcements 0.1 s apart,
-  then one every 3 s).  Ten initial announcements cover such a start-up, and an announcement every
+  model, compiling or loading kernels: the controller's warm-up) saw the nodes already running only
+  1.2-1.6 s later in 9 of 22 tries on the 2-core machine with Fast DDS's defaults (5 initial
+  announcements 0.1 s apart, then one every 3 s), and bringup's controller got its reference up to
+  2.9 s after being ready.  Ten initial announcements cover such a start-up, and an announcement every
   0.5 s bounds any later miss.  Only the participant announcements change (a few hundred bytes
   per participant and period); QoS, transports and everything else keep the defaults.
 -->
