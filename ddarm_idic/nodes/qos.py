@@ -17,9 +17,10 @@ RECORD_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
 
 #: ``/effort_controller/commands``: VOLATILE (a driver that joins late never gets an old command),
 #: but the writer keeps as many ticks as the record for a reliable reader that lags: with depth 10
-#: a recorder starved of CPU for 40 ms of ticks (the lockstep nodes all starting at once under
-#: load) lost 20 commands from its bag.  A driver keeps what its own reader depth says (the
-#: newest, usually): nothing old is applied because the writer kept more.
+#: a recorder starved of CPU for 40 ms of ticks loses commands from its bag (a loaded test run with
+#: the lockstep nodes all starting at once reported 20 lost; this was the only recorded writer that
+#: kept 10).  A driver keeps what its own reader depth says (the newest, usually): nothing old is
+#: applied because the writer kept more.
 COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
