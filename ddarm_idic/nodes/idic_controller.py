@@ -113,7 +113,6 @@ SLOW_TICK = 0.05
 ALIVE_STEP_NS = 1_000_000
 #: Assumed integration step (ns) for the "minus half a step" tolerance of the lockstep rule.
 INTEGRATION_STEP_NS = 40_000
-NS = 1_000_000_000
 #: | |q| - 1 | allowed for the unit quaternion R_d of a reference point.
 QUATERNION_TOLERANCE = 1e-6
 
@@ -834,7 +833,7 @@ class IdicControllerNode(Node):
         self._cmd_pub.handle.publish_raw(out.buffer)
         out = self._cmd_stamped_out
         out.fields[0][:] = command
-        out.set_stamp(*divmod(int(stamp), NS))
+        out.set_stamp(*divmod(int(stamp), P.NS_PER_S))
         self._cmd_stamped_pub.handle.publish_raw(out.buffer)
 
     def _publish_outputs(self, result, stamp):
@@ -844,7 +843,7 @@ class IdicControllerNode(Node):
         error, force = self._error6, self._force6
         error[axes] = result.error
         force[axes] = out.f
-        sec, nanosec = divmod(int(stamp), NS)
+        sec, nanosec = divmod(int(stamp), P.NS_PER_S)
         msg = self._error_out
         msg.fields[0][:] = error[:3]
         msg.set_stamp(sec, nanosec)

@@ -14,7 +14,7 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
-_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time in little-endian CDR: int32 sec, uint32 nanosec
+CDR_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time in little-endian CDR: int32 sec, uint32 nanosec
 _MARK_SEC, _MARK_NANOSEC = 0x13579BDF, 0x2468ACE0  # marker stamp (nanosec < 1e9)
 
 
@@ -44,7 +44,7 @@ class SerializedTemplate:
         if buffer[:2] != b"\x00\x01":  # encapsulation CDR_LE: the markers are little endian
             raise RuntimeError(f"unexpected CDR encapsulation {bytes(buffer[:4])!r}")
         self.stamp_offset = (None if header is None
-                             else self._find(buffer, _STAMP.pack(_MARK_SEC, _MARK_NANOSEC), "stamp"))
+                             else self._find(buffer, CDR_STAMP.pack(_MARK_SEC, _MARK_NANOSEC), "stamp"))
         self.fields = []
         index = 0
         for length in lengths:
@@ -68,7 +68,7 @@ class SerializedTemplate:
         return offset
 
     def set_stamp(self, sec: int, nanosec: int):
-        _STAMP.pack_into(self.buffer, self.stamp_offset, sec, nanosec)
+        CDR_STAMP.pack_into(self.buffer, self.stamp_offset, sec, nanosec)
 
 
 def joint_state_template(names) -> SerializedTemplate:

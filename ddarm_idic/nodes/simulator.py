@@ -71,7 +71,7 @@ from ddarm_idic.core.robots import ARMS
 from ddarm_idic.core.simulation import INTEGRATORS, ArmSimulator
 from ddarm_idic.nodes import params as P
 from ddarm_idic.nodes.rclpy_internal import SubscriptionWaitSet, serialized_publisher, take
-from ddarm_idic.nodes.serialized import _STAMP, joint_state_template, wrench_template
+from ddarm_idic.nodes.serialized import CDR_STAMP, joint_state_template, wrench_template
 
 NODE_NAME = "simulator"
 MODES = ("lockstep", "realtime")
@@ -95,6 +95,9 @@ COMMAND_QOS = QoSProfile(
 #: remaps of the controller's inputs (ddarm_idic/tools/bringup.py, launch/) name these.
 DRIVER_RATE_STATE_TOPIC = "/simulator/driver_rate/joint_states"
 DRIVER_RATE_WRENCH_TOPIC = "/simulator/driver_rate/wrench"
+#: The topics this node publishes, by their interface names (docs/interfaces.md).
+PUBLISHED_TOPICS = ("/joint_states", "/ft_sensor/wrench", "/clock", DRIVER_RATE_STATE_TOPIC,
+                    DRIVER_RATE_WRENCH_TOPIC)
 #: a reader of the copies (the controller) needs only the newest; 10 covers a burst of
 #: re-publications of a waiting tick
 DRIVER_RATE_QOS = QoSProfile(
@@ -440,8 +443,8 @@ class SimulatorNode(Node):
         stamp_ns = self._stamp_ns = self._stamp_offset_ns + sim.step_count * self.dt_ns
         sec, nanosec = divmod(stamp_ns, 1_000_000_000)
         state, wrench = self.state_template, self.wrench_template
-        _STAMP.pack_into(state.buffer, state.stamp_offset, sec, nanosec)
-        _STAMP.pack_into(wrench.buffer, wrench.stamp_offset, sec, nanosec)
+        CDR_STAMP.pack_into(state.buffer, state.stamp_offset, sec, nanosec)
+        CDR_STAMP.pack_into(wrench.buffer, wrench.stamp_offset, sec, nanosec)
         force = sim.force
         if any(force.tolist()):  # ~10x cheaper than ndarray.any() for m = 2
             self._contact(force, sim.step_count)
@@ -500,17 +503,15 @@ class SimulatorNode(Node):
         return True
 
     def _publishers_by_topic(self) -> dict:
-        """This node's publishers by their interface names (docs/interfaces.md)."""
-        return {"/joint_states": self.state_pub, "/ft_sensor/wrench": self.wrench_pub, "/clock": self.clock_pub,
-                DRIVER_RATE_STATE_TOPIC: self.driver_rate_state_pub,
-                DRIVER_RATE_WRENCH_TOPIC: self.driver_rate_wrench_pub}
+        """This node's publishers by their interface names (:data:`PUBLISHED_TOPICS`)."""
+        return dict(zip(PUBLISHED_TOPICS, (self.state_pub, self.wrench_pub, self.clock_pub,
+                                           self.driver_rate_state_pub, self.driver_rate_wrench_pub)))
 
     @staticmethod
     def _published_topics_check(value):
-        known = ("/joint_states", "/ft_sensor/wrench", "/clock", DRIVER_RATE_STATE_TOPIC, DRIVER_RATE_WRENCH_TOPIC)
-        unknown = [t for t in value if t not in known]
+        unknown = [t for t in value if t not in PUBLISHED_TOPICS]
         if unknown:
-            return f"{unknown} not among the simulator's topics {list(known)}"
+            return f"{unknown} not among the simulator's topics {list(PUBLISHED_TOPICS)}"
         return None
 
     def _wait_for_subscribers(self, executor, topics):
