@@ -49,7 +49,7 @@ DEMO = REPO / "config" / "ddarm_idic.yaml"
 def script(name: str) -> str:
     """A console script of the package: next to the running program, in the colcon install
     (ament index) or next to the interpreter, as bringup finds the nodes."""
-    from ddarm_idic.tools.bringup import find_executable_dir
+    from ddarm_idic.cli.bringup import find_executable_dir
 
     return str(find_executable_dir((name,)) / name)
 
@@ -132,7 +132,7 @@ class Recorder:
     def publish_reference(self, offset_s: float) -> int:
         """Publish the circle starting ``offset_s`` from now (system clock); its start time (ns)."""
         from ddarm_idic.core.trajectory import CirclePath
-        from ddarm_idic.nodes import params as P
+        from ddarm_idic.ros import parameters as P
         from ddarm_idic.nodes.trajectory import trajectory_message
 
         msg = trajectory_message(CirclePath(), 250.0, 0, "base_link")  # built first: it takes a while

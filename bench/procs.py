@@ -9,8 +9,8 @@ import threading
 import time
 from pathlib import Path
 
-from ddarm_idic.tools.bringup import parse_summary as parse_summary_line
-from ddarm_idic.tools.discovery_profile import PROFILE_VARIABLE, discovery_profile
+from ddarm_idic.cli.bringup import parse_summary as parse_summary_line
+from ddarm_idic.ros.discovery_profile import PROFILE_VARIABLE, discovery_profile
 
 BIN = Path(sys.executable).parent
 CLK_TCK = os.sysconf("SC_CLK_TCK")

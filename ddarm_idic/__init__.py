@@ -1,7 +1,8 @@
 """ddarm_idic: inertially decoupled impedance control (IDIC) of redundant arms for ROS 2 Jazzy.
 
-The numerical core (``ddarm_idic.core``) is ROS-free; the ROS 2 nodes live in
-``ddarm_idic.nodes`` and recording/analysis tools in ``ddarm_idic.tools``.
+Layers, each importing only those before it (docs/layout.md; test/unit/test_layers_import_down.py):
+``core`` (math) <- ``runtime`` (the controller's rules) <- ``contract`` (topics and parameters as
+data) <- ``ros`` (rclpy adapters) and ``bag`` (bag files) <- ``analysis`` <- ``nodes`` <- ``cli``.
 """
 
 __version__ = "0.1.0"

@@ -9,7 +9,7 @@ Arguments: ``params_file`` (default: the installed config/ddarm_idic.yaml), ``mo
 (lockstep | realtime; the controller runs in the same mode), ``duration``
 (s of sim time, 0 = forever), ``record`` (bag path; empty = no recorder).
 
-Same start order, gating and shutdown as ``bringup`` (ddarm_idic/tools/bringup.py):
+Same start order, gating and shutdown as ``bringup`` (ddarm_idic/cli/bringup.py):
 
 * start order (each node once the previous one's process has started, OnProcessStart):
   lockstep: [recorder], trajectory, simulator, controller, their start-ups overlapping (the
@@ -18,13 +18,13 @@ Same start order, gating and shutdown as ``bringup`` (ddarm_idic/tools/bringup.p
   state with the path whatever the order of start-up and discovery); realtime: [recorder],
   trajectory, controller, then the simulator once the controller publishes
   ``/effort_controller/commands`` (a real-time simulator waits for nobody).  That wait is
-  done by ``launch_gate`` (a short process, ddarm_idic/tools/launch_gate.py); the simulator
+  done by ``launch_gate`` (a short process, ddarm_idic/cli/launch_gate.py); the simulator
   starts when it exits 0.  With ``record``, the simulator publishes nothing before the
   recorder is matched on the 25 kHz topics it records (``wait_for_subscribers``): the bag has
   every step from t = 0.
 * discovery: every process gets bringup's Fast DDS discovery profile
   (config/fastdds_discovery.xml, as FASTRTPS_DEFAULT_PROFILES_FILE) unless another RMW or a
-  profile of the user's is set (ddarm_idic/tools/discovery_profile.py).
+  profile of the user's is set (ddarm_idic/ros/discovery_profile.py).
 * shutdown when any node exits (OnProcessExit): the simulator ending with code 0 (its
   ``duration`` reached) shuts down after LAST_MESSAGES_S (the controller's last messages);
   any other exit (a controller exiting with code 2, a crash) shuts down at once.
@@ -89,9 +89,9 @@ def remapped(node_name, topic):
 
 
 def discovery_environment():
-    """bringup's Fast DDS discovery profile (ddarm_idic/tools/discovery_profile.py) for the nodes,
+    """bringup's Fast DDS discovery profile (ddarm_idic/ros/discovery_profile.py) for the nodes,
     unless the user chose a profile or another RMW: {variable: file} or {}."""
-    from ddarm_idic.tools.discovery_profile import PROFILE_VARIABLE, discovery_profile
+    from ddarm_idic.ros.discovery_profile import PROFILE_VARIABLE, discovery_profile
 
     path = os.path.join(get_package_share_directory(PACKAGE), "config", "fastdds_discovery.xml")
     profile = discovery_profile(os.environ, path)
@@ -99,8 +99,8 @@ def discovery_environment():
 
 
 def recording_gate(params_file, record):
-    """The simulator's wait_for_subscribers with a recorder (ddarm_idic/tools/recording_gate.py)."""
-    from ddarm_idic.tools.recording_gate import recorded_state_topics
+    """The simulator's wait_for_subscribers with a recorder (ddarm_idic/cli/recording_gate.py)."""
+    from ddarm_idic.cli.recording_gate import recorded_state_topics
 
     topics = recorded_state_topics(params_file) if record else []
     return {"wait_for_subscribers": topics} if topics else {}
@@ -125,7 +125,7 @@ def ros_node(name, parameters):
 def gate_process(mode):
     condition, watched_node, topic = GATES[mode]
     return ExecuteProcess(
-        cmd=[sys.executable, "-m", "ddarm_idic.tools.launch_gate", condition,
+        cmd=[sys.executable, "-m", "ddarm_idic.cli.launch_gate", condition,
              "--topic", remapped(watched_node, topic), "--timeout", str(MATCH_TIMEOUT_S)],
         name="launch_gate",
         additional_env=discovery_environment(),

@@ -1,5 +1,5 @@
 """``analyze`` with options on the core scenario bag (written once per session by
-ddarm_idic.tools.core_bag, shared with test_analyze_paper_metrics.py), and the bag's wrenches read
+ddarm_idic.bag.core_bag, shared with test_analyze_paper_metrics.py), and the bag's wrenches read
 straight from the file, for expectations that do not use the analysis code.
 
 One analyze run serves the option tests (test_analyze_*_option.py), each checking its own
@@ -17,7 +17,7 @@ from conftest import executable
 from rosbags.highlevel import AnyReader
 
 from ddarm_idic.core.model import default_urdf_path
-from ddarm_idic.tools.core_bag import core_bags
+from ddarm_idic.bag.core_bag import core_bags
 
 RATE = "100"  # Hz of joint states analysed: a tenth of the default, enough for these checks
 TOOL_EXTENSION = 0.05  # m: the --urdf copy's end-effector frame is this much further along link 3

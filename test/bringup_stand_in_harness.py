@@ -9,7 +9,7 @@ import os
 import sys
 
 from conftest import wait_until
-from ddarm_idic.tools.bringup import Bringup, Child
+from ddarm_idic.cli.bringup import Bringup, Child
 
 STAND_IN = r"""
 import os, signal, sys

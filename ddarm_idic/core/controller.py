@@ -35,11 +35,8 @@ from .laws import (
     no_null_control_tick,
     projected_osc_tick,
 )
-from .manipulability import (
-    manipulability,
-    null_acceleration_reference,
-    null_velocity_reference_from,
-)
+from .manipulability import manipulability
+from .null_reference import null_acceleration_reference, null_velocity_reference_from
 from .model import ArmModel
 from .objectives import OBJECTIVES, objective_gradient
 from .small_linalg import jit

@@ -60,12 +60,8 @@ from .control_law import ImpedanceGains, TaskReference, Torques, extended_impeda
 from .decomposition import decompose
 from .idic_terms import IdicTerms, idic_terms_arrays, pseudoinverse_and_manipulability
 from .kinematics import jacobian_partial_derivatives
-from .manipulability import (
-    manipulability,
-    manipulability_gradient_from,
-    null_acceleration_reference,
-    null_velocity_reference_from,
-)
+from .manipulability import manipulability, manipulability_gradient_from
+from .null_reference import null_acceleration_reference, null_velocity_reference_from
 from .model import ArmModel
 from .terms import robot_terms
 

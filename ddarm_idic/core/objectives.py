@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kinematics import jacobian
+from .manipulability import manipulability, manipulability_gradient
 from .small_linalg import jit
 
 OBJECTIVES = ("manipulability", "joint_centre", "joint_limits")
@@ -85,9 +87,6 @@ def joint_objective_terms(code, q, dq, lower, upper):
 def objective_value(name: str, arm, q: np.ndarray) -> float:
     """p(q) of objective ``name`` for ``arm`` (an :class:`.model.ArmModel`)."""
     if name == "manipulability":
-        from .kinematics import jacobian
-        from .manipulability import manipulability
-
         return manipulability(jacobian(arm, q))
     value, _, _ = joint_objective_terms(
         objective_code(name), np.asarray(q, dtype=float), np.zeros(arm.n), arm.lower_limits, arm.upper_limits
@@ -98,8 +97,6 @@ def objective_value(name: str, arm, q: np.ndarray) -> float:
 def objective_gradient(name: str, arm, q: np.ndarray) -> np.ndarray:
     """grad p(q) of objective ``name`` (reference: manipulability through Pinocchio's dJ/dq)."""
     if name == "manipulability":
-        from .manipulability import manipulability_gradient
-
         return manipulability_gradient(arm, q)
     _, g, _ = joint_objective_terms(
         objective_code(name), np.asarray(q, dtype=float), np.zeros(arm.n), arm.lower_limits, arm.upper_limits

@@ -62,11 +62,11 @@ from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS
 from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes
 from ddarm_idic.core.reference import ReferenceError, SampledReference
-from ddarm_idic.nodes.executors import make_executor
-from ddarm_idic.nodes import params as P
-from ddarm_idic.nodes.qos import COMMAND_QOS, RECORD_QOS
-from ddarm_idic.nodes.rclpy_internal import TakeOnlySubscription
-from ddarm_idic.nodes.serialized import (
+from ddarm_idic.ros.executors import make_executor
+from ddarm_idic.ros import parameters as P
+from ddarm_idic.ros.qos import COMMAND_QOS, RECORD_QOS
+from ddarm_idic.ros.rclpy_internal import TakeOnlySubscription
+from ddarm_idic.ros.serialized import (
     effort_joint_state_template,
     float64_array_template,
     float64_template,
@@ -436,7 +436,7 @@ class IdicControllerNode(Node):
         # the command a driver acts on: volatile, a driver that joins late must never get old ones
         self._cmd_pub = pub(Float64MultiArray, "/effort_controller/commands", COMMAND_QOS)
         # The record of the run (the stamped command copy and the diagnostics) keeps its last
-        # ticks for late readers (ddarm_idic/nodes/qos.py): with a volatile writer a fast lockstep
+        # ticks for late readers (ddarm_idic/ros/qos.py): with a volatile writer a fast lockstep
         # run lost its first 0.7-2 s in a recorder that discovery matched after the first ticks.
         self._cmd_stamped_pub = pub(JointState, "/idic/command", RECORD_QOS)
         self._error_pub = pub(Vector3Stamped, "/idic/task_error", RECORD_QOS)
@@ -448,7 +448,7 @@ class IdicControllerNode(Node):
         self._manip_pub = pub(Float64, "/idic/manipulability", RECORD_QOS)
         self._force_pub = pub(WrenchStamped, "/idic/contact_force", RECORD_QOS)
         # every tick's messages serialized once, values and stamps patched in place and the bytes
-        # published (ddarm_idic/nodes/serialized.py): half the CPU of publishing message objects
+        # published (ddarm_idic/ros/serialized.py): half the CPU of publishing message objects
         n, r = len(self.joints), self.arm.r
         self._cmd_out = float64_array_template(n)
         self._cmd_stamped_out = effort_joint_state_template(self.joints)

@@ -20,7 +20,7 @@ Throughput design (25 kHz JointState + WrenchStamped, see docs/recording.md):
   not one rosbags call per message.
 
 Drops are counted from the DDS publication sequence numbers rmw returns with each taken
-message (:class:`ddarm_idic.tools.bagfile.SequenceTracker`): a gap is a message that was
+message (:class:`ddarm_idic.bag.files.SequenceTracker`): a gap is a message that was
 published but never taken (overwritten in a full KEEP_LAST queue, or lost).  The summary
 at shutdown is logged and stored in the bag's ``custom_data`` (key ``ddarm_idic.recorder``).
 
@@ -59,9 +59,9 @@ from rclpy.task import Future
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Writer
 
-from ddarm_idic.nodes.params import declare_use_sim_time, report_unknown_overrides
-from ddarm_idic.nodes.rclpy_internal import SubscriptionWaitSet, serialized_taker
-from ddarm_idic.tools.bagfile import (
+from ddarm_idic.ros.parameters import declare_use_sim_time, report_unknown_overrides
+from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, serialized_taker
+from ddarm_idic.bag.files import (
     BAG_VERSION,
     STORAGE_PLUGINS,
     BagPathError,

@@ -34,7 +34,7 @@ are taken from the subscription directly (lockstep: waited for on a wait set of 
 command subscription alone), parameter services are served by ``spin_once`` between
 ticks (lockstep: at most every 50 ms of wall time, an executor turn costs ~0.5 ms), and
 the step publishes pre-serialized messages: each message is serialized once by rclpy
-(:class:`ddarm_idic.nodes.serialized.SerializedTemplate`), then its stamp and float64 fields are patched in place in
+(:class:`ddarm_idic.ros.serialized.SerializedTemplate`), then its stamp and float64 fields are patched in place in
 the CDR bytes (numpy views) and the bytes published
 (``rclpy_internal.serialized_publisher``): half the CPU of publishing a message object.
 
@@ -69,9 +69,9 @@ from ddarm_idic.core.kinematics import end_effector_position, frame_rotation
 from ddarm_idic.core.objectives import OBJECTIVES
 from ddarm_idic.core.robots import ARMS
 from ddarm_idic.core.simulation import INTEGRATORS, ArmSimulator
-from ddarm_idic.nodes import params as P
-from ddarm_idic.nodes.rclpy_internal import SubscriptionWaitSet, serialized_publisher, take
-from ddarm_idic.nodes.serialized import CDR_STAMP, joint_state_template, wrench_template
+from ddarm_idic.ros import parameters as P
+from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, serialized_publisher, take
+from ddarm_idic.ros.serialized import CDR_STAMP, joint_state_template, wrench_template
 
 NODE_NAME = "simulator"
 MODES = ("lockstep", "realtime")
@@ -92,7 +92,7 @@ COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
 )
 #: Control-rate copies of the tick state and wrench (module docstring); the simulated setup's
-#: remaps of the controller's inputs (ddarm_idic/tools/bringup.py, launch/) name these.
+#: remaps of the controller's inputs (ddarm_idic/cli/bringup.py, launch/) name these.
 DRIVER_RATE_STATE_TOPIC = "/simulator/driver_rate/joint_states"
 DRIVER_RATE_WRENCH_TOPIC = "/simulator/driver_rate/wrench"
 #: The topics this node publishes, by their interface names (docs/interfaces.md).

@@ -42,8 +42,8 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from ddarm_idic.core.trajectory import CirclePath, SpatialCircle
-from ddarm_idic.nodes.executors import make_executor
-from ddarm_idic.nodes import params as P
+from ddarm_idic.ros.executors import make_executor
+from ddarm_idic.ros import parameters as P
 
 NODE_NAME = "trajectory"
 REFERENCE_QOS = QoSProfile(

@@ -1,0 +1,236 @@
+"""`fake_arm_driver`: a stand-in for a ros2_control hardware loop, to try the controller as on a real arm.
+
+What a ros2_control setup with joint_state_broadcaster, force_torque_sensor_broadcaster
+and a JointGroupEffortController does, on the package's arm model (Pinocchio forward
+dynamics against the wall of :mod:`ddarm_idic.core.contact`):
+
+* a loop paced to the wall clock at ``rate`` (1 kHz); each cycle, like
+  ``read()`` / ``update()`` / ``write()``: the physics is advanced to the current
+  wall time (``integration_rate`` steps with the torque held; a late cycle integrates
+  the time it missed, the arm never waits), then ``/joint_states`` (every URDF joint
+  plus ``extra_joints`` at 0, as a broadcaster publishing a gripper too) and
+  ``/force_torque_sensor_broadcaster/wrench`` are published stamped with the physical
+  time they describe (system clock), then the newest command of
+  ``/effort_controller/commands`` (``joints`` order) is applied from now on;
+* the wrench in ``wrench_frame``, in the sensor convention ``ft_convention``
+  (``on_sensor``: the force the environment exerts on the sensor, what an F/T sensor
+  reports; ``on_environment``: the paper's f) plus a constant ``ft_bias``;
+* ``robot_description`` (std_msgs/String, transient local) with the URDF, as
+  robot_state_publisher serves it;
+* QoS as ros2_control's: reliable, volatile, depth 10 (SystemDefaultsQoS).
+
+Run with ``use_sim_time: false`` everywhere (no /clock).  With ``duration`` > 0 it
+stops after that many wall seconds and logs a one-line ``summary``.  A tool for
+trying the controller, not a simulator for results: the package's ``simulator`` is.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import sys
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, String
+
+from ddarm_idic.core.contact import Wall
+from ddarm_idic.core.initial import InitialConfigurationError, initial_configuration
+from ddarm_idic.core.kinematics import frame_rotation
+from ddarm_idic.core.model import default_urdf_path
+from ddarm_idic.core.simulation import ArmSimulator
+from ddarm_idic.ros import parameters as P
+from ddarm_idic.ros.rclpy_internal import take
+
+NODE_NAME = "fake_arm_driver"
+SYSTEM_DEFAULTS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+CONVENTIONS = ("on_sensor", "on_environment")
+#: A cycle later than this (s) integrates only this much: a process frozen for minutes does
+#: not spend minutes catching up.
+MAX_CATCH_UP = 1.0
+
+
+class FakeArmDriver(Node):
+    def __init__(self):
+        super().__init__(NODE_NAME)
+        P.declare_model_parameters(self)
+        d, rng = P.declare, P.float_range
+        self.rate = d(self, "rate", 1000.0, "hardware loop rate (Hz)", read_only=True,
+                      floating_point_range=rng(1.0, 10000.0))
+        integration_rate = d(self, "integration_rate", 5000.0,
+                             "physics steps per second (Hz); 5 kHz keeps the wall contact accurate "
+                             "(omega dt ~ 0.05) at a few percent of a core",
+                             read_only=True, floating_point_range=rng(100.0, 1.0e6))
+        x0 = d(self, "initial_ee_position", [0.2, 0.0], "end-effector start point (m)", read_only=True)
+        q0 = d(self, "initial_joint_positions", [], "explicit q0 (rad, URDF order)", read_only=True)
+        self.extra_joints = list(d(self, "extra_joints", ["gripper_finger_joint"],
+                                   "joints published at 0 besides the arm's (a gripper)", read_only=True,
+                                   empty_type=rclpy.Parameter.Type.STRING_ARRAY))
+        wall = d(self, "wall_enabled", True, "whether the wall exists", read_only=True)
+        wall_x = d(self, "wall_position", 0.65, "wall surface x (m)", read_only=True,
+                   floating_point_range=rng(-1000.0, 1000.0))
+        wall_k = d(self, "wall_stiffness", 200000.0, "wall stiffness (N/m)", read_only=True,
+                   floating_point_range=rng(0.0, 1.0e9))
+        self.wrench_frame = d(self, "wrench_frame", "ee_link", "frame of the wrench", read_only=True)
+        self.convention = d(self, "ft_convention", "on_sensor",
+                            "on_sensor (the force on the sensor) | on_environment (the paper's f)",
+                            read_only=True)
+        self.bias = np.array(d(self, "ft_bias", [0.0] * 6, "constant offset of every wrench "
+                               "(fx fy fz tx ty tz)", read_only=True), dtype=float)
+        self.duration = d(self, "duration", 0.0, "wall seconds to run, 0: forever", read_only=True,
+                          floating_point_range=rng(0.0, 1.0e7))
+        if self.convention not in CONVENTIONS:
+            raise P.StartupError(f"ft_convention must be one of {list(CONVENTIONS)}")
+        if self.bias.shape != (6,) or not np.isfinite(self.bias).all():
+            raise P.StartupError("ft_bias must be 6 finite numbers")
+        P.report_unknown_overrides(self)
+        self.arm = arm = P.load_model(self)
+        self.command_order = P.joint_order(arm, self.get_parameter("joints").value)
+        try:
+            self.wrench_frame_id = arm.frame_id(self.wrench_frame)
+            start = (np.array(q0, dtype=float) if len(q0) else
+                     initial_configuration(arm, x0=np.array(x0, dtype=float)))
+        except (InitialConfigurationError, ValueError) as exc:
+            raise P.StartupError(str(exc)) from None
+        self.dt = 1.0 / integration_rate
+        self.sim = ArmSimulator(arm, Wall(position=wall_x, stiffness=wall_k) if wall else None,
+                                start, dt=self.dt)
+        self.sim.set_torque(np.zeros(arm.n))
+
+        self.state_pub = self.create_publisher(JointState, "/joint_states", SYSTEM_DEFAULTS)
+        self.wrench_pub = self.create_publisher(
+            WrenchStamped, "/force_torque_sensor_broadcaster/wrench", SYSTEM_DEFAULTS)
+        self.command_sub = self.create_subscription(
+            Float64MultiArray, "/effort_controller/commands", self._on_command, SYSTEM_DEFAULTS)
+        self._command = None  # the newest valid command since the last write()
+        urdf = P.model_choice(self)[0] or str(default_urdf_path())  # urdf_path, or the named arm's
+        self.create_publisher(String, "robot_description", LATCHED).publish(
+            String(data=open(urdf).read()))
+        self.state = JointState(name=list(arm.joint_names) + self.extra_joints)
+        self.wrench = WrenchStamped()
+        self.wrench.header.frame_id = self.wrench_frame
+        self.cycles = self.late_cycles = self.commands = self.rejected = 0
+        self.max_late = 0.0
+        self.peak_force = 0.0
+        self.get_logger().info(
+            f"fake ros2_control arm: {self.rate:g} Hz loop, {integration_rate:g} Hz physics, joints "
+            f"{self.state.name}, wrench in {self.wrench_frame} ({self.convention}), wall "
+            + (f"at x = {wall_x:g} m" if wall else "disabled"))
+
+    def _on_command(self, msg):
+        data = np.asarray(msg.data, dtype=float)
+        if data.shape != (self.arm.n,) or not np.isfinite(data).all():
+            self.rejected += 1
+            self.get_logger().warn(f"rejected command {data.tolist()}", throttle_duration_sec=1.0)
+            return
+        self._command = data
+        self.commands += 1
+
+    def _write_newest_command(self):
+        """write(): the newest command (the executor may have taken some while waiting)."""
+        while True:
+            got = take(self.command_sub, raw=False)
+            if got is None:
+                break
+            self._on_command(got[0])
+        if self._command is not None:
+            tau = np.empty(self.arm.n)
+            tau[self.command_order] = self._command
+            self.sim.set_torque(tau)
+            self._command = None
+
+    def _publish(self, stamp_ns):
+        sim, arm = self.sim, self.arm
+        P.set_stamp(self.state.header.stamp, stamp_ns)
+        extra = [0.0] * len(self.extra_joints)
+        self.state.position = sim.q.tolist() + extra
+        self.state.velocity = sim.dq.tolist() + extra
+        self.state.effort = sim.tau.tolist() + extra
+        force = sim.contact_force  # base frame, on the environment, whatever the task rows
+        self.peak_force = max(self.peak_force, float(np.linalg.norm(force)))
+        local = frame_rotation(arm, sim.q, self.wrench_frame_id).T @ force
+        if self.convention == "on_sensor":
+            local = -local
+        values = np.concatenate([local, np.zeros(3)]) + self.bias
+        w = self.wrench.wrench
+        w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z = values.tolist()
+        P.set_stamp(self.wrench.header.stamp, stamp_ns)
+        self.wrench_pub.publish(self.wrench)
+        self.state_pub.publish(self.state)
+
+    def run(self, executor):
+        period = 1.0 / self.rate
+        mono0, sys0 = time.monotonic(), time.time_ns()
+        phys_ns = sys0  # the physical time the simulated arm is at (system clock)
+        dt_ns = int(round(self.dt * 1e9))
+        next_cycle = mono0
+        end = mono0 + self.duration if self.duration > 0 else math.inf
+        while rclpy.ok() and next_cycle < end:
+            while True:  # serve parameter services while waiting for the cycle
+                wait = next_cycle - time.monotonic()
+                if wait <= 0.0:
+                    break
+                executor.spin_once(timeout_sec=wait)
+            now = time.monotonic()
+            late = now - next_cycle
+            if late > period:
+                self.late_cycles += 1
+            self.max_late = max(self.max_late, late)
+            now_ns = sys0 + int((now - mono0) * 1e9)
+            # read(): the arm has moved on to now under the torque last written
+            steps = min((now_ns - phys_ns) // dt_ns, int(MAX_CATCH_UP / self.dt))
+            for _ in range(steps):
+                self.sim.step()
+            phys_ns = max(phys_ns + steps * dt_ns, now_ns - dt_ns)
+            self._publish(phys_ns)  # update(): the broadcasters publish what read() saw
+            self._write_newest_command()  # write(): the newest command from now on
+            self.cycles += 1
+            next_cycle += period
+            if next_cycle < now - 0.5:  # hopelessly behind (frozen): do not burst
+                next_cycle = now + period
+
+    def summary(self) -> str:
+        return (f"summary cycles={self.cycles} late_cycles={self.late_cycles} max_late_s={self.max_late:.6f} "
+                f"commands={self.commands} rejected_commands={self.rejected} "
+                f"peak_contact_force_N={self.peak_force:.6g}")
+
+
+def main(args=None) -> int:
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:
+        print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
+        return 2
+    node, code = None, 0
+    try:
+        node = FakeArmDriver()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        gc.freeze()  # keep the collector's full passes over the set-up objects out of the loop
+        node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except P.StartupError as exc:
+        print(f"{NODE_NAME}: error: {exc}", file=sys.stderr)
+        code = 2
+    except Exception:
+        if rclpy.ok():
+            raise
+    finally:
+        if node is not None:
+            print(f"[{NODE_NAME}] {node.summary()}", file=sys.stderr, flush=True)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
