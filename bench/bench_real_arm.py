@@ -41,6 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ddarm_idic.contract import topics as T
+
 REPO = Path(__file__).resolve().parents[1]
 REAL_ARM = REPO / "config" / "real_arm.yaml"
 DEMO = REPO / "config" / "ddarm_idic.yaml"
@@ -66,7 +68,7 @@ def commands(driver: str):
     if driver == "fake":
         drv = [script("fake_arm_driver"), "--ros-args", "--params-file", str(REAL_ARM)]
         ctl = [script("idic_controller"), "--ros-args", "--params-file", str(REAL_ARM),
-               "-r", "/ft_sensor/wrench:=/force_torque_sensor_broadcaster/wrench"]
+               "-r", f"{T.WRENCH.name}:={T.BROADCASTER_WRENCH.name}"]
     elif driver == "simulator":
         drv = [script("simulator"), "--ros-args", "--params-file", str(DEMO),
                "-p", "mode:=realtime", "-p", "stamp_clock:=system"]
@@ -82,12 +84,10 @@ class Recorder:
 
     def __init__(self, env, joint_states: bool, fifo=None):
         import rclpy
-        from geometry_msgs.msg import Vector3Stamped, WrenchStamped
         from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64MultiArray
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+        from ddarm_idic.contract import topics as T
+        from ddarm_idic.ros import qos as Q
 
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         self._policy = None
@@ -98,23 +98,20 @@ class Recorder:
         self.context = rclpy.Context()
         rclpy.init(args=[], context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
         self.node = node = rclpy.create_node("bench_real_arm", context=self.context)
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2000, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        qos = T.Qos("reliable", "volatile", 2000)  # the instrument's readers: volatile, deep
         self.errors, self.forces, self.commands, self.states, self.raw_commands = [], [], [], [], []
         stamp = lambda h: h.stamp.sec * NS + h.stamp.nanosec  # noqa: E731
-        node.create_subscription(Vector3Stamped, "/idic/task_error", lambda m: self.errors.append(
+        Q.subscription(node, T.TASK_ERROR, lambda m: self.errors.append(
             (stamp(m.header), math.sqrt(m.vector.x ** 2 + m.vector.y ** 2 + m.vector.z ** 2))), qos)
-        node.create_subscription(WrenchStamped, "/idic/contact_force", lambda m: self.forces.append(
+        Q.subscription(node, T.CONTACT_FORCE, lambda m: self.forces.append(
             (stamp(m.header), math.hypot(m.wrench.force.x, m.wrench.force.y))), qos)
-        node.create_subscription(JointState, "/idic/command", lambda m: self.commands.append(
+        Q.subscription(node, T.COMMAND, lambda m: self.commands.append(
             (stamp(m.header), list(m.effort))), qos)
-        node.create_subscription(Float64MultiArray, "/effort_controller/commands",
-                                 lambda m: self.raw_commands.append(time.monotonic()), qos)
+        Q.subscription(node, T.COMMANDS, lambda m: self.raw_commands.append(time.monotonic()), qos)
         if joint_states:
-            node.create_subscription(JointState, "/joint_states", lambda m: self.states.append(
+            Q.subscription(node, T.JOINT_STATES, lambda m: self.states.append(
                 (stamp(m.header), list(m.name), list(m.position), list(m.velocity))), qos)
-        self.reference_pub = node.create_publisher(MultiDOFJointTrajectory, "/idic/reference", latched)
+        self.reference_pub = Q.publisher(node, T.REFERENCE)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(node)
         self._running = True

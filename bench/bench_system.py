@@ -23,6 +23,7 @@ import yaml
 
 from bench.common import summary, write_result
 from bench.procs import BIN, bench_env, run_logged
+from ddarm_idic.contract import topics as T
 
 DURATION = 6.6  # s of sim time: 0.5 s start delay + 6 s path + margin
 PROCESSES = ("simulator", "idic_controller", "recorder", "trajectory", "bringup")
@@ -43,7 +44,8 @@ def first_command_watcher(env: dict, started: float, result: dict):
             os.environ[name] = env[name]
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    from std_msgs.msg import Float64MultiArray
+
+    from ddarm_idic.ros import qos as Q
 
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -54,7 +56,7 @@ def first_command_watcher(env: dict, started: float, result: dict):
             result["first_command_at"] = time.monotonic()
             result["first_command_s"] = result["first_command_at"] - started
 
-    node.create_subscription(Float64MultiArray, "/effort_controller/commands", on_command, 10)
+    Q.subscription(node, T.COMMANDS, on_command, T.Qos("reliable", "volatile", 10))
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     while "first_command_s" not in result and not result.get("stop"):
@@ -111,8 +113,8 @@ def run_once(index: int, tmp: Path, record: bool) -> dict:
         metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
         run["messages_recorded"] = metadata["message_count"]
         counts = {t["topic_metadata"]["name"]: t["message_count"] for t in metadata["topics_with_message_count"]}
-        run["joint_states_recorded"] = counts.get("/joint_states")
-        run["wrenches_recorded"] = counts.get("/ft_sensor/wrench")
+        run["joint_states_recorded"] = counts.get(T.JOINT_STATES.name)
+        run["wrenches_recorded"] = counts.get(T.WRENCH.name)
     return run
 
 

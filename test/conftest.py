@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from ddarm_idic.nodes.recorder import DEFAULT_TOPICS
+from ddarm_idic.contract.recorder import DEFAULT_TOPICS
 
 #: the recorder's start line with its default topic list (config/ddarm_idic.yaml has the same)
 RECORDING_DEFAULTS = f"recording {len(DEFAULT_TOPICS)} topics"

@@ -51,10 +51,14 @@ from ddarm_idic.core.task import orientation_error
 from ddarm_idic.core.terms import robot_terms
 from ddarm_idic.runtime.pose_reference import SampledRotation
 from ddarm_idic.bag.reading import (
+    COMMANDS,
+    JOINT_STATES,
     MANIPULABILITY,
     NULL_VELOCITY,
     NULL_VELOCITY_REFERENCE,
+    REFERENCE,
     TASK_ERROR,
+    WRENCH,
     BagReadError,
     Reference,
     RunData,
@@ -96,7 +100,7 @@ class ReferenceSampler:
             try:
                 self._hermite = SampledReference(ref.times, p, v, a)
             except ReferenceError as exc:
-                raise AnalysisError(f"/idic/reference: {exc}") from None
+                raise AnalysisError(f"{REFERENCE}: {exc}") from None
         self._p = p
         if not np.all(np.isfinite(v)):  # no velocities in the message: differentiate the points
             v = np.gradient(p, ref.times, axis=0) if len(ref.times) > 1 else np.zeros_like(p)
@@ -136,10 +140,11 @@ def _rotation_sampler(ref: Reference) -> SampledRotation:
     """R_d(t) of a reference message, interpolated as the controller does."""
     quaternions = ref.quaternions
     if quaternions is None or not np.all(np.isfinite(quaternions)):
-        raise AnalysisError("/idic/reference: the task has orientation rows but the points carry no rotation")
+        raise AnalysisError(f"{REFERENCE}: the task has orientation rows but the points carry "
+                            "no rotation")
     norms = np.linalg.norm(quaternions, axis=1)
     if np.any(np.abs(norms - 1.0) > 1e-6):
-        raise AnalysisError("/idic/reference: the task has orientation rows but the rotations are not "
+        raise AnalysisError(f"{REFERENCE}: the task has orientation rows but the rotations are not "
                             "unit quaternions")
     R = np.array([np.asarray(pin.Quaternion(w, x, y, z).toRotationMatrix()) for x, y, z, w in quaternions])
     w = ref.angular_velocities if ref.angular_velocities is not None else np.zeros((len(R), 3))
@@ -147,7 +152,7 @@ def _rotation_sampler(ref: Reference) -> SampledRotation:
     try:
         return SampledRotation(ref.times, R, np.nan_to_num(w), np.nan_to_num(dw))
     except ReferenceError as exc:
-        raise AnalysisError(f"/idic/reference: {exc}") from None
+        raise AnalysisError(f"{REFERENCE}: {exc}") from None
 
 
 def contact_normal(normal_axis) -> np.ndarray:
@@ -252,7 +257,7 @@ def recompute(run: RunData, arm: ArmModel, kappa: float = 100.0, weighting: str 
         try:
             frame_id = arm.frame_id(run.wrench_frame)
         except ModelError as exc:
-            raise AnalysisError(f"/ft_sensor/wrench frame: {exc}") from None
+            raise AnalysisError(f"{WRENCH} frame: {exc}") from None
         rotations = np.empty((N, 3, 3))
     V = None
     identity = np.eye(n)
@@ -324,10 +329,9 @@ def recompute(run: RunData, arm: ArmModel, kappa: float = 100.0, weighting: str 
 
     tau, tau_t, source = None, None, "none"
     if run.effort is not None:
-        tau, tau_t, source = run.effort, (run.t - t0) / NS, "/joint_states effort"
+        tau, tau_t, source = run.effort, (run.t - t0) / NS, f"{JOINT_STATES} effort"
     elif run.commands is not None and run.commands.values.shape[1] == n:
-        tau, tau_t, source = run.commands.values, (run.commands.t - t0) / NS, \
-            "/effort_controller/commands"
+        tau, tau_t, source = run.commands.values, (run.commands.t - t0) / NS, COMMANDS
     first = samplers[int(np.argmin([s.start_ns for s in samplers]))]
     return Signals(
         t0_ns=int(t0), t=(run.t - t0) / NS, x=x, dx=dx, x_d=x_d, dx_d=dx_d, dx_N=dx_N, dx_Nd=dx_Nd,

@@ -24,8 +24,10 @@ from pathlib import Path
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.typesys import Stores, get_typestore
 
+from ddarm_idic.contract.recorder import STORAGES
+
 BAG_VERSION = 9  # rosbag2 metadata version written by Jazzy
-STORAGE_PLUGINS = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+STORAGE_PLUGINS = {name: StoragePlugin[name.upper()] for name in STORAGES}  # mcap, sqlite3
 
 
 class BagPathError(ValueError):

@@ -28,30 +28,14 @@ import yaml
 from rosbags.highlevel import AnyReader
 
 from ddarm_idic.bag.files import jazzy_typestore
+from ddarm_idic.contract import topics as T
 
-JOINT_STATES = "/joint_states"
-WRENCH = "/ft_sensor/wrench"
-REFERENCE = "/idic/reference"
-COMMANDS = "/effort_controller/commands"
-TASK_ERROR = "/idic/task_error"
-NULL_VELOCITY = "/idic/null_velocity"
-NULL_VELOCITY_REFERENCE = "/idic/null_velocity_reference"
-MANIPULABILITY = "/idic/manipulability"
-CONTACT_FORCE = "/idic/contact_force"
-ORIENTATION_ERROR = "/idic/orientation_error"
-
-EXPECTED_TYPES = {
-    JOINT_STATES: "sensor_msgs/msg/JointState",
-    WRENCH: "geometry_msgs/msg/WrenchStamped",
-    REFERENCE: "trajectory_msgs/msg/MultiDOFJointTrajectory",
-    COMMANDS: "std_msgs/msg/Float64MultiArray",
-    TASK_ERROR: "geometry_msgs/msg/Vector3Stamped",
-    NULL_VELOCITY: "std_msgs/msg/Float64MultiArray",
-    NULL_VELOCITY_REFERENCE: "std_msgs/msg/Float64MultiArray",
-    MANIPULABILITY: "std_msgs/msg/Float64",
-    CONTACT_FORCE: "geometry_msgs/msg/WrenchStamped",
-    ORIENTATION_ERROR: "geometry_msgs/msg/Vector3Stamped",
-}
+#: the topics a run is read from (contract/topics.py), by name
+_READ = (T.JOINT_STATES, T.WRENCH, T.REFERENCE, T.COMMANDS, T.TASK_ERROR, T.NULL_VELOCITY,
+         T.NULL_VELOCITY_REFERENCE, T.MANIPULABILITY, T.CONTACT_FORCE, T.ORIENTATION_ERROR)
+(JOINT_STATES, WRENCH, REFERENCE, COMMANDS, TASK_ERROR, NULL_VELOCITY, NULL_VELOCITY_REFERENCE,
+ MANIPULABILITY, CONTACT_FORCE, ORIENTATION_ERROR) = (topic.name for topic in _READ)
+EXPECTED_TYPES = {topic.name: topic.type for topic in _READ}
 
 
 class BagReadError(RuntimeError):

@@ -58,6 +58,7 @@ import threading
 import time
 from pathlib import Path
 
+from ddarm_idic.contract import topics as T
 from ddarm_idic.ros.discovery_profile import PROFILE_VARIABLE, discovery_profile
 from ddarm_idic.cli.recording_gate import recorded_state_topics
 
@@ -69,12 +70,8 @@ NS = 1_000_000_000
 #: The controller's log line when it has taken a reference (idic_controller._on_reference).
 CONTROLLER_HAS_REFERENCE = "[idic_controller]: reference: "
 #: The simulated setup's remaps of the controller's inputs (from, to): the simulator's
-#: control-rate copies (ddarm_idic.nodes.simulator.DRIVER_RATE_*_TOPIC); the launch file's
-#: REMAPPINGS repeat them.
-CONTROLLER_REMAPPINGS = (
-    ("/joint_states", "/simulator/driver_rate/joint_states"),
-    ("/ft_sensor/wrench", "/simulator/driver_rate/wrench"),
-)
+#: control-rate copies (contract/topics.py); the launch file's REMAPPINGS repeat them.
+CONTROLLER_REMAPPINGS = T.CONTROLLER_REMAPPINGS
 
 
 def find_executable_dir(required=NODES) -> Path:
@@ -376,7 +373,7 @@ class Bringup:
         """Realtime mode: wait until the controller publishes commands (its set-up is done)."""
         deadline = time.monotonic() + self.args.match_timeout
         while time.monotonic() < deadline:
-            if self.node.count_publishers("/effort_controller/commands") > 0:
+            if self.node.count_publishers(T.COMMANDS.name) > 0:
                 self.say("controller ready")
                 return True
             if self.signals or any(c.poll() is not None for c in self.children):
@@ -429,26 +426,19 @@ class Bringup:
 
     def start_ros(self):
         import rclpy
-        from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+        from ddarm_idic.ros import qos as Q
         from ddarm_idic.ros.executors import make_executor
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from rclpy.signals import SignalHandlerOptions
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
 
         rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node("bringup")
         # the controller keeps its last ticks of these for late readers (TRANSIENT_LOCAL): the
-        # figures have every tick even when discovery matched us after the first ones
-        from ddarm_idic.ros.qos import RECORD_QOS as qos
+        # figures have every tick even when discovery matched us after the first ones.
         # serialized (raw): the figures need a stamp and three doubles of each of 2 x 250 messages
         # per second of sim time, not message objects (half of bringup's CPU while running)
-        self.node.create_subscription(Vector3Stamped, "/idic/task_error", self.metrics.on_error_raw, qos, raw=True)
-        self.node.create_subscription(WrenchStamped, "/idic/contact_force", self.metrics.on_force_raw, qos,
-                                      raw=True)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.node.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
-                                      self._on_reference, latched)
+        Q.subscription(self.node, T.TASK_ERROR, self.metrics.on_error_raw, raw=True)
+        Q.subscription(self.node, T.CONTACT_FORCE, self.metrics.on_force_raw, raw=True)
+        Q.subscription(self.node, T.REFERENCE, self._on_reference)
         # the 250 Hz /idic topics: see ddarm_idic.ros.executors
         self.executor = make_executor()
         self.executor.add_node(self.node)
@@ -480,7 +470,7 @@ class Bringup:
         if late <= 1e-9:
             return
         duration = float(self.args.duration) + late
-        client = self.node.create_client(SetParameters, "/simulator/set_parameters")
+        client = self.node.create_client(SetParameters, T.SIMULATOR_SET_PARAMETERS.name)
         request = SetParameters.Request(parameters=[Parameter(
             name="duration",
             value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=duration),
@@ -506,7 +496,7 @@ class Bringup:
         from rcl_interfaces.srv import SetParameters
 
         self._copies_on = True
-        client = self.node.create_client(SetParameters, "/simulator/set_parameters")
+        client = self.node.create_client(SetParameters, T.SIMULATOR_SET_PARAMETERS.name)
         request = SetParameters.Request(parameters=[Parameter(
             name="driver_rate_copies",
             value=ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=True),

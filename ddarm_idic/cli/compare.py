@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ddarm_idic.contract import topics as T
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS, LAWS, null_velocity_error_h
 
 CONTACT_THRESHOLD_N = 1.0  # |f| above which the end-effector touches the wall
@@ -74,7 +75,7 @@ NODES_DOMAIN_ID = 77
 #: time for the 0.5 s start delay and the 6 s path)
 NODES_TAIL_S = 0.1
 #: the topics of a bag the comparison reads (analysis.recompute)
-ANALYSED_TOPICS = ("/joint_states", "/ft_sensor/wrench", "/idic/reference")
+ANALYSED_TOPICS = (T.JOINT_STATES.name, T.WRENCH.name, T.REFERENCE.name)
 
 
 @dataclass

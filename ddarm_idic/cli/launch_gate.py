@@ -23,15 +23,17 @@ import argparse
 import sys
 import time
 
-DEFAULT_TOPICS = {"reference": "/idic/reference", "controller": "/effort_controller/commands"}
+from ddarm_idic.contract import topics as T
+
+DEFAULT_TOPICS = {"reference": T.REFERENCE.name, "controller": T.COMMANDS.name}
 POLL_S = 0.05
 
 
 def build_parser():
     parser = argparse.ArgumentParser(prog="launch_gate", description=__doc__.splitlines()[0])
     parser.add_argument("condition", choices=sorted(DEFAULT_TOPICS),
-                        help="reference: /idic/reference received; controller: a publisher of "
-                             "/effort_controller/commands on the graph")
+                        help=f"reference: {T.REFERENCE.name} received; controller: a publisher "
+                             f"of {T.COMMANDS.name} on the graph")
     parser.add_argument("--topic", default=None,
                         help="topic to watch (default: the condition's topic of the contract)")
     parser.add_argument("--timeout", type=float, default=30.0,
@@ -46,13 +48,12 @@ class Interrupted(Exception):
 def watcher(node, condition: str, topic: str):
     """A function that tells whether ``condition`` holds on ``topic`` (set up before waiting)."""
     if condition == "reference":
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
+        from ddarm_idic.ros import qos as Q
 
         seen = []
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        node.create_subscription(MultiDOFJointTrajectory, topic, seen.append, latched)
+        # the reference's type and QoS (RELIABLE + TRANSIENT_LOCAL), on the watched topic
+        node.create_subscription(Q.message_class(T.REFERENCE.type), topic, seen.append,
+                                 Q.profile(T.REFERENCE.qos))
         return lambda: bool(seen)
     return lambda: node.count_publishers(topic) > 0
 

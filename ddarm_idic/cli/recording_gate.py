@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-#: the simulator's 25 kHz topics (ddarm_idic.nodes.simulator), all in the recorder's default topics
-STATE_TOPICS = ("/joint_states", "/ft_sensor/wrench")
+from ddarm_idic.contract.topics import STATE_TOPICS as _STATE_TOPICS
+
+#: the simulator's 25 kHz topics (contract/topics.py), all in the recorder's default topics
+STATE_TOPICS = tuple(topic.name for topic in _STATE_TOPICS)
 
 
 def recorder_topics(params_file) -> list | None:

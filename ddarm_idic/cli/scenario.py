@@ -42,6 +42,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from ddarm_idic.contract import topics as T
 from ddarm_idic.core.contact import ContactPlane, Wall
 from ddarm_idic.core.decomposition import task_inertia
 from ddarm_idic.core.model import ModelError, load_arm_model
@@ -171,7 +172,7 @@ def write_core_figure(result, arm, config, path: Path, title: str = "") -> Path:
         t=result.t, x=result.x, x_d=result.x_d, dx=result.dx[:, :mp], dx_d=result.dx_d[:, :mp],
         task_axes=arm.position_axes, dx_N=result.dx_N, dx_Nd=result.dx_Nd,
         manipulability=result.manipulability, tau=result.tau, tau_t=result.t,
-        tau_source="/effort_controller/commands", joint_names=list(arm.joint_names),
+        tau_source=T.COMMANDS.name, joint_names=list(arm.joint_names),
         wrench_t=np.empty(0), contact_start=float(result.t_sim[contact[0]]) if contact.size else None,
         contact_end=float(result.t_sim[contact[-1]]) if contact.size else None,
     )

@@ -36,23 +36,21 @@ import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, String
+from std_msgs.msg import String
 
+from ddarm_idic.contract import topics as T
+from ddarm_idic.contract.fake_arm_driver import FAKE_ARM_PARAMETERS, NODE_NAME
+from ddarm_idic.contract.model import joint_order
 from ddarm_idic.core.contact import Wall
 from ddarm_idic.core.initial import InitialConfigurationError, initial_configuration
 from ddarm_idic.core.kinematics import frame_rotation
 from ddarm_idic.core.model import default_urdf_path
 from ddarm_idic.core.simulation import ArmSimulator
 from ddarm_idic.ros import parameters as P
+from ddarm_idic.ros import qos as Q
 from ddarm_idic.ros.rclpy_internal import take
 
-NODE_NAME = "fake_arm_driver"
-SYSTEM_DEFAULTS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-CONVENTIONS = ("on_sensor", "on_environment")
 #: A cycle later than this (s) integrates only this much: a process frozen for minutes does
 #: not spend minutes catching up.
 MAX_CATCH_UP = 1.0
@@ -62,58 +60,35 @@ class FakeArmDriver(Node):
     def __init__(self):
         super().__init__(NODE_NAME)
         P.declare_model_parameters(self)
-        d, rng = P.declare, P.float_range
-        self.rate = d(self, "rate", 1000.0, "hardware loop rate (Hz)", read_only=True,
-                      floating_point_range=rng(1.0, 10000.0))
-        integration_rate = d(self, "integration_rate", 5000.0,
-                             "physics steps per second (Hz); 5 kHz keeps the wall contact accurate "
-                             "(omega dt ~ 0.05) at a few percent of a core",
-                             read_only=True, floating_point_range=rng(100.0, 1.0e6))
-        x0 = d(self, "initial_ee_position", [0.2, 0.0], "end-effector start point (m)", read_only=True)
-        q0 = d(self, "initial_joint_positions", [], "explicit q0 (rad, URDF order)", read_only=True)
-        self.extra_joints = list(d(self, "extra_joints", ["gripper_finger_joint"],
-                                   "joints published at 0 besides the arm's (a gripper)", read_only=True,
-                                   empty_type=rclpy.Parameter.Type.STRING_ARRAY))
-        wall = d(self, "wall_enabled", True, "whether the wall exists", read_only=True)
-        wall_x = d(self, "wall_position", 0.65, "wall surface x (m)", read_only=True,
-                   floating_point_range=rng(-1000.0, 1000.0))
-        wall_k = d(self, "wall_stiffness", 200000.0, "wall stiffness (N/m)", read_only=True,
-                   floating_point_range=rng(0.0, 1.0e9))
-        self.wrench_frame = d(self, "wrench_frame", "ee_link", "frame of the wrench", read_only=True)
-        self.convention = d(self, "ft_convention", "on_sensor",
-                            "on_sensor (the force on the sensor) | on_environment (the paper's f)",
-                            read_only=True)
-        self.bias = np.array(d(self, "ft_bias", [0.0] * 6, "constant offset of every wrench "
-                               "(fx fy fz tx ty tz)", read_only=True), dtype=float)
-        self.duration = d(self, "duration", 0.0, "wall seconds to run, 0: forever", read_only=True,
-                          floating_point_range=rng(0.0, 1.0e7))
-        if self.convention not in CONVENTIONS:
-            raise P.StartupError(f"ft_convention must be one of {list(CONVENTIONS)}")
-        if self.bias.shape != (6,) or not np.isfinite(self.bias).all():
-            raise P.StartupError("ft_bias must be 6 finite numbers")
+        v = P.declare_specs(self, FAKE_ARM_PARAMETERS)
+        P.ParameterValidation.for_specs(self, FAKE_ARM_PARAMETERS).validate_current()
+        self.rate, self.duration = v["rate"], v["duration"]
+        self.extra_joints = list(v["extra_joints"])
+        self.wrench_frame, self.convention = v["wrench_frame"], v["ft_convention"]
+        self.bias = np.array(v["ft_bias"], dtype=float)
         P.report_unknown_overrides(self)
         self.arm = arm = P.load_model(self)
-        self.command_order = P.joint_order(arm, self.get_parameter("joints").value)
+        self.command_order = joint_order(arm, self.get_parameter("joints").value)
+        x0, q0 = v["initial_ee_position"], v["initial_joint_positions"]
         try:
             self.wrench_frame_id = arm.frame_id(self.wrench_frame)
             start = (np.array(q0, dtype=float) if len(q0) else
                      initial_configuration(arm, x0=np.array(x0, dtype=float)))
         except (InitialConfigurationError, ValueError) as exc:
             raise P.StartupError(str(exc)) from None
-        self.dt = 1.0 / integration_rate
-        self.sim = ArmSimulator(arm, Wall(position=wall_x, stiffness=wall_k) if wall else None,
-                                start, dt=self.dt)
+        self.dt = 1.0 / v["integration_rate"]
+        wall = (Wall(position=v["wall_position"], stiffness=v["wall_stiffness"])
+                if v["wall_enabled"] else None)
+        self.sim = ArmSimulator(arm, wall, start, dt=self.dt)
         self.sim.set_torque(np.zeros(arm.n))
 
-        self.state_pub = self.create_publisher(JointState, "/joint_states", SYSTEM_DEFAULTS)
-        self.wrench_pub = self.create_publisher(
-            WrenchStamped, "/force_torque_sensor_broadcaster/wrench", SYSTEM_DEFAULTS)
-        self.command_sub = self.create_subscription(
-            Float64MultiArray, "/effort_controller/commands", self._on_command, SYSTEM_DEFAULTS)
+        qos = T.SYSTEM_DEFAULT_QOS  # ros2_control's
+        self.state_pub = Q.publisher(self, T.JOINT_STATES, qos)
+        self.wrench_pub = Q.publisher(self, T.BROADCASTER_WRENCH, qos)
+        self.command_sub = Q.subscription(self, T.COMMANDS, self._on_command, qos)
         self._command = None  # the newest valid command since the last write()
         urdf = P.model_choice(self)[0] or str(default_urdf_path())  # urdf_path, or the named arm's
-        self.create_publisher(String, "robot_description", LATCHED).publish(
-            String(data=open(urdf).read()))
+        Q.publisher(self, T.ROBOT_DESCRIPTION).publish(String(data=open(urdf).read()))
         self.state = JointState(name=list(arm.joint_names) + self.extra_joints)
         self.wrench = WrenchStamped()
         self.wrench.header.frame_id = self.wrench_frame
@@ -121,9 +96,9 @@ class FakeArmDriver(Node):
         self.max_late = 0.0
         self.peak_force = 0.0
         self.get_logger().info(
-            f"fake ros2_control arm: {self.rate:g} Hz loop, {integration_rate:g} Hz physics, joints "
-            f"{self.state.name}, wrench in {self.wrench_frame} ({self.convention}), wall "
-            + (f"at x = {wall_x:g} m" if wall else "disabled"))
+            f"fake ros2_control arm: {self.rate:g} Hz loop, {v['integration_rate']:g} Hz physics, "
+            f"joints {self.state.name}, wrench in {self.wrench_frame} ({self.convention}), wall "
+            + (f"at x = {v['wall_position']:g} m" if wall else "disabled"))
 
     def _on_command(self, msg):
         data = np.asarray(msg.data, dtype=float)
@@ -207,7 +182,7 @@ def main(args=None) -> int:
     try:
         rclpy.init(args=args)
     except Exception as exc:
-        print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
+        print(f"{NODE_NAME}: error: {P.first_line(exc)}", file=sys.stderr)
         return 2
     node, code = None, 0
     try:

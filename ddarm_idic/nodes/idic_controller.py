@@ -11,7 +11,7 @@ publishes.  Topics, parameters and rules: ``docs/nodes.md``; the lockstep protoc
 The control law is the read-only ``controller_law`` (one of the core's
 :data:`~ddarm_idic.core.laws.LAWS`, IDIC by default); the deprecated ``weighting`` may
 only restate its metric, or with ``idic`` select W = I (``identity_weighting``) as it
-always did (:func:`ddarm_idic.runtime.parameters.law_in_effect`).
+always did (:func:`ddarm_idic.runtime.law_choice.law_in_effect`).
 
 Modes (read-only ``mode``):
 
@@ -64,7 +64,7 @@ from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes
 from ddarm_idic.core.reference import ReferenceError, SampledReference
 from ddarm_idic.ros.executors import make_executor
 from ddarm_idic.ros import parameters as P
-from ddarm_idic.ros.qos import COMMAND_QOS, RECORD_QOS
+from ddarm_idic.ros.qos import COMMAND_WRITER_QOS, RECORD_QOS
 from ddarm_idic.ros.rclpy_internal import TakeOnlySubscription
 from ddarm_idic.ros.serialized import (
     effort_joint_state_template,
@@ -81,13 +81,9 @@ from ddarm_idic.runtime.gain_staging import GainStaging, gain_matrix, gains_with
 from ddarm_idic.runtime.latency import LatencyEstimator, StatePredictor
 from ddarm_idic.runtime.log_throttle import Throttle
 from ddarm_idic.runtime.reference_joiner import ReferenceJoiner, describe
-from ddarm_idic.runtime.parameters import (
-    MODEL_SOURCES,
-    controller_parameters,
-    law_cross_check,
-    law_in_effect,
-    reachable_laws,
-)
+from ddarm_idic.contract import topics as T
+from ddarm_idic.contract.controller import MODEL_SOURCE, MODEL_SOURCES, controller_parameters
+from ddarm_idic.runtime.law_choice import law_cross_check, law_in_effect, reachable_laws
 from ddarm_idic.runtime.safe_command import SafeCommand
 from ddarm_idic.runtime.state_intake import JointStateIntake, StatePeriod, peek_stamp_ns
 from ddarm_idic.runtime.pose_reference import PoseReference, SampledRotation
@@ -220,14 +216,7 @@ class IdicControllerNode(Node):
 
     def setup(self):
         P.declare_model_parameters(self)
-        d = P.declare
-        model_source = d(
-            self, "model_source", "urdf_path",
-            "where the arm model comes from: urdf_path (the file; empty: the package's) | "
-            "robot_description (the URDF on the robot_description topic, std_msgs/String, "
-            "transient local, as robot_state_publisher serves it)",
-            read_only=True, constraints=" | ".join(MODEL_SOURCES),
-        )
+        model_source = self._declare(MODEL_SOURCE)
         if model_source not in MODEL_SOURCES:
             raise P.StartupError(f"invalid parameter model_source: must be one of {list(MODEL_SOURCES)}")
         if model_source == "robot_description":
@@ -241,7 +230,7 @@ class IdicControllerNode(Node):
         order = P.joint_order(arm, joints)  # command[i] = tau[order[i]]
         m, n = arm.m, arm.n
         urdf_limits = arm.effort_limits[order]
-        specs = controller_parameters(arm, joints, urdf_limits.tolist(), self._base_frame_check)
+        specs = controller_parameters(arm, joints, urdf_limits.tolist())
         self._staging = GainStaging()
         self._validation = P.ParameterValidation(
             self, {spec.name: spec.check for spec in specs if spec.check},
@@ -327,19 +316,14 @@ class IdicControllerNode(Node):
 
     def _declare(self, spec):
         """Declare one parameter of :func:`controller_parameters` with its descriptor."""
-        return P.declare(
-            self, spec.name, spec.default, spec.description, read_only=spec.read_only,
-            floating_point_range=P.float_range(*spec.float_range) if spec.float_range else None,
-            integer_range=P.int_range(*spec.int_range) if spec.int_range else None,
-            constraints=spec.constraints,
-        )
+        return P.declare_spec(self, spec)
 
     def _wait_for_robot_description(self) -> str:
         """The URDF XML from ``robot_description`` (waits for it; Ctrl-C stops the wait)."""
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         received = []
-        sub = self.create_subscription(String, "robot_description", received.append, latched)
+        sub = self.create_subscription(String, T.ROBOT_DESCRIPTION.name, received.append, latched)
         topic = sub.topic_name
         executor = SingleThreadedExecutor(context=self.context)
         executor.add_node(self)
@@ -403,15 +387,6 @@ class IdicControllerNode(Node):
             controller.law = law
             controller.reset()
 
-    def _base_frame_check(self, value):
-        arm = self.arm
-        if value not in arm.frame_names():
-            return f"'{value}' is not a frame of the model"
-        frame = arm.model.frames[arm.model.getFrameId(value)]
-        if frame.parentJoint != 0 or not np.allclose(frame.placement.homogeneous, np.eye(4)):
-            return f"'{value}' must be the fixed root frame of the model ({arm.base_frame})"
-        return None
-
     def _make_interfaces(self, reliability):
         if reliability == "auto":
             # lockstep: a tick state must not be lost; real time: the newest state, never a
@@ -423,30 +398,30 @@ class IdicControllerNode(Node):
         )
         latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self._wrench_sub = TakeOnlySubscription(self, WrenchStamped, "/ft_sensor/wrench", inputs)
+        self._wrench_sub = TakeOnlySubscription(self, WrenchStamped, T.WRENCH.name, inputs)
         if self.mode == "timer":  # the timer takes the newest state itself: no callback per message
-            self._state_sub = TakeOnlySubscription(self, JointState, "/joint_states", inputs)
+            self._state_sub = TakeOnlySubscription(self, JointState, T.JOINT_STATES.name, inputs)
         else:
             self._state_sub = self.create_subscription(
-                JointState, "/joint_states", self._guarded(self._on_state), inputs, raw=True)
-        self.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
+                JointState, T.JOINT_STATES.name, self._guarded(self._on_state), inputs, raw=True)
+        self.create_subscription(MultiDOFJointTrajectory, T.REFERENCE.name,
                                  self._guarded(self._on_reference), latched)
         self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor)
         pub = self.create_publisher
         # the command a driver acts on: volatile, a driver that joins late must never get old ones
-        self._cmd_pub = pub(Float64MultiArray, "/effort_controller/commands", COMMAND_QOS)
+        self._cmd_pub = pub(Float64MultiArray, T.COMMANDS.name, COMMAND_WRITER_QOS)
         # The record of the run (the stamped command copy and the diagnostics) keeps its last
         # ticks for late readers (ddarm_idic/ros/qos.py): with a volatile writer a fast lockstep
         # run lost its first 0.7-2 s in a recorder that discovery matched after the first ticks.
-        self._cmd_stamped_pub = pub(JointState, "/idic/command", RECORD_QOS)
-        self._error_pub = pub(Vector3Stamped, "/idic/task_error", RECORD_QOS)
+        self._cmd_stamped_pub = pub(JointState, T.COMMAND.name, RECORD_QOS)
+        self._error_pub = pub(Vector3Stamped, T.TASK_ERROR.name, RECORD_QOS)
         # only a task with orientation rows has an orientation error
-        self._orientation_error_pub = (pub(Vector3Stamped, "/idic/orientation_error", RECORD_QOS)
+        self._orientation_error_pub = (pub(Vector3Stamped, T.ORIENTATION_ERROR.name, RECORD_QOS)
                                        if self.arm.has_orientation else None)
-        self._null_pub = pub(Float64MultiArray, "/idic/null_velocity", RECORD_QOS)
-        self._null_ref_pub = pub(Float64MultiArray, "/idic/null_velocity_reference", RECORD_QOS)
-        self._manip_pub = pub(Float64, "/idic/manipulability", RECORD_QOS)
-        self._force_pub = pub(WrenchStamped, "/idic/contact_force", RECORD_QOS)
+        self._null_pub = pub(Float64MultiArray, T.NULL_VELOCITY.name, RECORD_QOS)
+        self._null_ref_pub = pub(Float64MultiArray, T.NULL_VELOCITY_REFERENCE.name, RECORD_QOS)
+        self._manip_pub = pub(Float64, T.MANIPULABILITY.name, RECORD_QOS)
+        self._force_pub = pub(WrenchStamped, T.CONTACT_FORCE.name, RECORD_QOS)
         # every tick's messages serialized once, values and stamps patched in place and the bytes
         # published (ddarm_idic/ros/serialized.py): half the CPU of publishing message objects
         n, r = len(self.joints), self.arm.r

@@ -25,7 +25,6 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Transform, Twist, Vector3Stamped, WrenchStamped
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
@@ -33,7 +32,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from ddarm_idic.ros.qos import RECORD_QOS
+from ddarm_idic.contract import topics as T
+from ddarm_idic.ros import qos as Q
 
 STEP_NS = 40_000  # 25 kHz
 JOINTS = ["joint1", "joint2", "joint3"]
@@ -77,21 +77,16 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     node = Node("load_publisher")
-    reliable = QoSProfile(depth=args.depth, reliability=ReliabilityPolicy.RELIABLE)
-    js_qos = QoSProfile(
-        depth=args.depth,
-        reliability=ReliabilityPolicy.BEST_EFFORT if args.best_effort else ReliabilityPolicy.RELIABLE,
-    )
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    pub_js = node.create_publisher(JointState, "/joint_states", js_qos)
-    pub_w = node.create_publisher(WrenchStamped, "/ft_sensor/wrench", reliable)
-    pub_cmd = node.create_publisher(Float64MultiArray, "/effort_controller/commands", reliable)
+    reliable = T.Qos("reliable", "volatile", args.depth)
+    js_qos = T.Qos("best_effort" if args.best_effort else "reliable", "volatile", args.depth)
+    pub_js = Q.publisher(node, T.JOINT_STATES, js_qos)
+    pub_w = Q.publisher(node, T.WRENCH, reliable)
+    pub_cmd = Q.publisher(node, T.COMMANDS, reliable)
     # the controller's diagnostics with the controller's QoS (TRANSIENT_LOCAL, its last ticks)
-    pub_m = node.create_publisher(Float64, "/idic/manipulability", RECORD_QOS)
-    pub_e = node.create_publisher(Vector3Stamped, "/idic/task_error", RECORD_QOS)
-    pub_clock = node.create_publisher(Clock, "/clock", reliable) if args.clock else None
-    pub_ref = node.create_publisher(MultiDOFJointTrajectory, "/idic/reference", latched)
+    pub_m = Q.publisher(node, T.MANIPULABILITY)
+    pub_e = Q.publisher(node, T.TASK_ERROR)
+    pub_clock = Q.publisher(node, T.CLOCK, reliable) if args.clock else None
+    pub_ref = Q.publisher(node, T.REFERENCE)
 
     deadline = time.monotonic() + args.wait_subscribers
     while (pub_js.get_subscription_count() == 0 or pub_w.get_subscription_count() == 0) \
@@ -113,10 +108,10 @@ def main(argv=None) -> int:
         point.time_from_start.sec = i
         ref.points.append(point)
     pub_ref.publish(ref)
-    counts = {"/idic/reference": 1, "/joint_states": 0, "/ft_sensor/wrench": 0,
-              "/effort_controller/commands": 0, "/idic/manipulability": 0, "/idic/task_error": 0}
+    counts = {T.REFERENCE.name: 1, T.JOINT_STATES.name: 0, T.WRENCH.name: 0,
+              T.COMMANDS.name: 0, T.MANIPULABILITY.name: 0, T.TASK_ERROR.name: 0}
     if pub_clock:
-        counts["/clock"] = 0
+        counts[T.CLOCK.name] = 0
 
     js = JointState()
     js.name = list(JOINTS)
@@ -140,15 +135,14 @@ def main(argv=None) -> int:
             e.header.stamp = t
             e.vector.x = 1e-9 * k
             pub_e.publish(e)
-            counts["/effort_controller/commands"] += 1
-            counts["/idic/manipulability"] += 1
-            counts["/idic/task_error"] += 1
+            for topic in (T.COMMANDS, T.MANIPULABILITY, T.TASK_ERROR):
+                counts[topic.name] += 1
             if pub_clock:
                 pub_clock.publish(Clock(clock=t))
-                counts["/clock"] += 1
+                counts[T.CLOCK.name] += 1
         k += 1
     elapsed = time.perf_counter() - start
-    counts["/joint_states"] = counts["/ft_sensor/wrench"] = k
+    counts[T.JOINT_STATES.name] = counts[T.WRENCH.name] = k
     # Stay until every reliable subscriber acknowledged everything: an exiting writer takes
     # its unacknowledged samples (a burst a starved reader has not received yet) with it.
     acked = all(p.wait_for_all_acked(Duration(seconds=30.0))

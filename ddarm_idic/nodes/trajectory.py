@@ -1,32 +1,16 @@
 """`trajectory`: publishes the paper's quintic circle (section 5) on ``/idic/reference``.
 
-The path is :class:`ddarm_idic.core.trajectory.CirclePath` (``center`` of 2 values: the
-paper's planar circle, z = 0) or :class:`ddarm_idic.core.trajectory.SpatialCircle`
-(``center`` of 3 values: the circle in the plane through it with ``normal``), with the
-orientation ``orientation`` fixed or slerped to ``end_orientation`` on the same timing law,
-sampled at ``sample_rate`` from 0 to ``duration`` (both ends included) as a
-trajectory_msgs/MultiDOFJointTrajectory: ``joint_names = ["ee"]``, every point with
-transforms[0] (translation p_d, rotation R_d as a unit quaternion), velocities[0]
-(linear p_d', angular omega_d), accelerations[0] (linear p_d'', angular omega_d'), all in
-the base frame, and time_from_start; ``header.stamp`` is the path's start time and
-``header.frame_id`` the frame the points are given in.  With the defaults (identity
-orientation) the rotation is the identity and the angular parts are 0, as before.  QoS: RELIABLE + TRANSIENT_LOCAL, depth 1, so
-a controller started later still gets the current path.
-
-* At start-up the start time is now + ``start_delay`` on the node's clock.  With
-  ``use_sim_time`` the node first waits for the first ``/clock`` message (the
-  simulator's tick 0) so that "now" is the simulator's time, not 0.
-* ``/trajectory/start`` (std_srvs/Trigger) restarts the path: start time = now +
-  ``start_delay``.
-* A parameter change (validated; rejected values keep the old ones) re-publishes
-  the path with the new shape and the same start time; ``start_delay`` takes effect
-  at the next (re)start.
+The path (:class:`~ddarm_idic.core.trajectory.CirclePath`, or a
+:class:`~ddarm_idic.core.trajectory.SpatialCircle` for a 3-value ``center``) sampled at
+``sample_rate`` as a MultiDOFJointTrajectory stamped with its start time (now +
+``start_delay``; with ``use_sim_time`` from the first ``/clock``); ``/trajectory/start``
+restarts it, a parameter change re-publishes it. Message, parameters and rules:
+docs/nodes.md#trajectory (parameters: ``ddarm_idic/contract/trajectory.py``).
 """
 
 from __future__ import annotations
 
 import math
-import signal
 import sys
 
 import numpy as np
@@ -36,23 +20,17 @@ from geometry_msgs.msg import Transform, Twist
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.task import Future
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from ddarm_idic.core.trajectory import CirclePath, SpatialCircle
-from ddarm_idic.ros.executors import make_executor
-from ddarm_idic.ros import parameters as P
-
-NODE_NAME = "trajectory"
-REFERENCE_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+from ddarm_idic.contract import topics as T
+from ddarm_idic.contract.trajectory import (
+    NODE_NAME, TRAJECTORY_PARAMETERS, trajectory_cross_check,
 )
-MAX_POINTS = 100_000  # ~3 s to build in Python; 400 s of path at 250 Hz
+from ddarm_idic.core.trajectory import CirclePath, SpatialCircle
+from ddarm_idic.ros import parameters as P
+from ddarm_idic.ros import qos as Q
+from ddarm_idic.ros.executors import ignore_further_sigint, make_executor
 
 
 def sample_times_ns(duration: float, sample_rate: float) -> list:
@@ -117,105 +95,32 @@ def quaternion_matrix(values) -> np.ndarray:
     return np.asarray(pin.Quaternion(w, x, y, z).normalized().toRotationMatrix())
 
 
-def unit_quaternion(value):
-    """Check: four finite numbers x, y, z, w of unit norm (within 1e-6)."""
-    why = P.length(4, P.finite)(value)
-    if why:
-        return why
-    norm = math.hypot(*(float(v) for v in value))  # no overflow for huge components
-    return None if abs(norm - 1.0) <= 1e-6 else f"must be a unit quaternion (x, y, z, w), |q| = {norm:.6g}"
-
-
-def direction(value):
-    """Check: three finite numbers in [-1000, 1000], not all zero."""
-    why = P.length(3, P.in_range(-1000.0, 1000.0))(value)
-    if why:
-        return why
-    return None if math.hypot(*(float(v) for v in value)) > 1e-9 else "must not be the zero vector"
-
-
 class TrajectoryNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         P.declare_use_sim_time(self, True)  # stamps the path on the simulator's clock
-        d = P.declare
-        d(self, "frame_id", "base_link", "frame the path points are expressed in")
-        d(self, "center", [0.45, 0.0], "circle centre in m, each in [-1000, 1000]: (x, y), the "
-          "paper's planar circle (z = 0, about +z), or (x, y, z), a circle in the plane of normal")
-        d(self, "normal", [0.0, 0.0, 1.0], "3-D circle (center of 3 values): the normal of its "
-          "plane (base frame; the turn is counter-clockwise about it unless clockwise)")
-        d(self, "zero_direction", [1.0, 0.0, 0.0], "3-D circle: the direction (projected on the "
-          "plane) of angle 0 from the centre; start_angle is measured from it about normal")
-        d(self, "orientation", [0.0, 0.0, 0.0, 1.0], "R_d at the start, a unit quaternion (x, y, z, "
-          "w) in the base frame; fixed all along unless end_orientation is given")
-        d(self, "end_orientation", [], "R_d at the end (unit quaternion x, y, z, w): the orientation "
-          "is slerped from orientation to it on the path's timing law; empty: fixed")
-        d(self, "radius", 0.25, "circle radius in m", floating_point_range=P.float_range(1e-6, 100.0))
-        d(self, "duration", 6.0, "s for one turn (quintic rest-to-rest timing)",
-          floating_point_range=P.float_range(1e-3, 1e5))
-        d(self, "start_angle", math.pi, "angle of the start point about the centre (rad), [-1000, 1000]")
-        d(self, "clockwise", False, "direction of the turn: seen from +z (from the tip of normal "
-          "for a 3-D circle)")
-        d(self, "start_delay", 0.5, "s from a (re)start to the path's start time",
-          floating_point_range=P.float_range(0.0, 1e5))
-        d(self, "sample_rate", 250.0, "Hz of the points in /idic/reference",
-          floating_point_range=P.float_range(1e-3, 1e5))
-        self.validation = P.ParameterValidation(
-            self,
-            {
-                "frame_id": lambda v: None if v else "must not be empty",
-                # bounded: beyond them the path is meaningless (1e300 rad has no phase left)
-                "center": lambda v: P.length(2 if len(v) == 2 else 3, P.in_range(-1000.0, 1000.0))(v),
-                "normal": direction,
-                "zero_direction": direction,
-                "orientation": unit_quaternion,
-                "end_orientation": lambda v: None if len(v) == 0 else unit_quaternion(v),
-                "radius": P.positive,
-                "duration": P.positive,
-                "start_angle": P.in_range(-1000.0, 1000.0),
-                "start_delay": P.non_negative,
-                "sample_rate": P.positive,
-            },
-            cross_check=self._cross_check,
-            on_applied=self._on_applied,
-        )
+        P.declare_specs(self, TRAJECTORY_PARAMETERS)
+        self.validation = P.ParameterValidation.for_specs(
+            self, TRAJECTORY_PARAMETERS, cross_check=trajectory_cross_check,
+            on_applied=self._on_applied)
         self.validation.validate_current()
-        why = self._cross_check(self.validation.current_values())
+        why = trajectory_cross_check(self.validation.current_values())
         if why:
             raise P.StartupError(why)
         P.report_unknown_overrides(self)
         self.path, self.orientation = self._path()
         self.start_ns = None  # path start time, None until the first (re)start
-        self.publisher = self.create_publisher(MultiDOFJointTrajectory, "/idic/reference", REFERENCE_QOS)
-        self.service = self.create_service(Trigger, "/trajectory/start", self._on_start)
+        self.publisher = Q.publisher(self, T.REFERENCE)
+        self.service = self.create_service(Trigger, T.TRAJECTORY_START.name, self._on_start)
         self._clock_sub = None
         if self.get_parameter("use_sim_time").value:
             # TimeSource updates the clock from /clock too; this one only notices the first message
-            self._clock_sub = self.create_subscription(
-                Clock, "/clock", self._on_first_clock, QoSProfile(depth=1)
-            )
+            self._clock_sub = Q.subscription(self, T.CLOCK, self._on_first_clock, T.NEWEST_QOS)
             self.get_logger().info("waiting for /clock (use_sim_time) before the first start")
         else:
             self.restart(self.get_clock().now().nanoseconds)
 
     # ------------------------------------------------------------------ path
-
-    @staticmethod
-    def _cross_check(values):
-        if len(values["center"]) == 2 and (list(values["normal"]) != [0.0, 0.0, 1.0]
-                                           or list(values["zero_direction"]) != [1.0, 0.0, 0.0]):
-            return ("a planar circle (center of 2 values) turns about +z from +x: give center 3 "
-                    "values (x, y, z) for a circle about normal from zero_direction")
-        n, u = np.asarray(values["normal"], dtype=float), np.asarray(values["zero_direction"], dtype=float)
-        if np.linalg.norm(np.cross(n, u)) <= 1e-9 * np.linalg.norm(n) * np.linalg.norm(u) + 1e-300:
-            return "zero_direction must not be parallel to normal"
-        count = values["duration"] * values["sample_rate"]
-        if count > MAX_POINTS:
-            return (
-                f"duration * sample_rate = {count:g} points exceeds {MAX_POINTS}; "
-                "lower sample_rate"
-            )
-        return None
 
     def _path(self):
         """The path, and what gives its orientation (None: the identity, as the planar circle's)."""
@@ -292,19 +197,11 @@ class TrajectoryNode(Node):
             self.publish()
 
 
-def _ignore_further_sigint():
-    """rclpy's SIGINT handler shuts the context down *and* raises KeyboardInterrupt in the main
-    thread; when the signal lands on a DDS thread the shutdown can be seen first and the
-    pending KeyboardInterrupt would then fire inside destroy_node.  Ignoring SIGINT from here
-    on drops it (SIGTERM and SIGKILL still work)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def main(args=None) -> int:
     try:
         rclpy.init(args=args)
     except Exception as exc:
-        print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
+        print(f"{NODE_NAME}: error: {P.first_line(exc)}", file=sys.stderr)
         return 2
     node = None
     code = 0
@@ -320,9 +217,9 @@ def main(args=None) -> int:
         while rclpy.ok():
             executor.spin_until_future_complete(never, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
-        _ignore_further_sigint()
+        ignore_further_sigint()
     except (P.StartupError, ValueError) as exc:
-        print(f"{NODE_NAME}: error: {P._first_line(exc)}", file=sys.stderr)
+        print(f"{NODE_NAME}: error: {P.first_line(exc)}", file=sys.stderr)
         code = 2
     finally:
         if node is not None:

@@ -1,4 +1,4 @@
-"""The executor the package's nodes and tools spin with.
+"""The executor the package's nodes and tools spin with, and how a spinning node stops.
 
 rclpy's ``EventsExecutor`` (``rclpy.experimental`` in Jazzy) takes a message for a fraction of the
 ``SingleThreadedExecutor``'s Python round trip, which matters for the 250 Hz topics the
@@ -9,7 +9,9 @@ controller, the trajectory node and bringup serve.  ``DDARM_IDIC_EXECUTOR=single
 from __future__ import annotations
 
 import os
+import signal
 
+from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import SingleThreadedExecutor
 
 
@@ -23,3 +25,26 @@ def make_executor():
         except ImportError:
             pass
     return SingleThreadedExecutor()
+
+
+def ignore_further_sigint():
+    """rclpy's SIGINT handler shuts the context down *and* raises KeyboardInterrupt in the main
+    thread; when the signal lands on a DDS thread the shutdown can be seen first and the
+    pending KeyboardInterrupt would then fire inside destroy_node.  Ignoring SIGINT from here
+    on drops it (SIGTERM and SIGKILL still work)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class DrainedCallbackGroup(CallbackGroup):
+    """A callback group no executor executes: its subscriptions are taken by another thread
+    (the recorder's drain thread). The executor leaves entities whose group cannot execute out
+    of its wait set, so their messages stay queued."""
+
+    def can_execute(self, entity) -> bool:
+        return False
+
+    def beginning_execution(self, entity) -> bool:
+        return False
+
+    def ending_execution(self, entity) -> None:
+        pass

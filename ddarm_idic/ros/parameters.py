@@ -1,42 +1,21 @@
-"""Parameter and time helpers shared by the ddarm_idic nodes.
+"""Declaring a node's parameters from their Specs (``ddarm_idic/contract/``), validating sets.
 
-* :func:`declare` declares one parameter with a :class:`ParameterDescriptor`
-  (description, read-only flag, ranges) and returns its value (the YAML/command
-  line override, else the default).  Empty array defaults get their declared type
-  (an empty YAML list ``[]`` carries no type).
-* :func:`declare_model_parameters` / :func:`load_model` declare the arm-model
-  parameters every node shares (``arm``, ``urdf_path``, ``locked_joints``, ``ee_frame``,
-  ``task``, ``task_axes``, ``gravity``, ``joints``; all read-only) and build the
-  :class:`~ddarm_idic.core.model.ArmModel`, with a one-line :class:`StartupError`
-  on a bad URDF, frame, axis or joint list.
-* :class:`ParameterValidation` is the ``add_on_set_parameters_callback`` of a node:
-  it starts from success (parameters it has no check for, such as
-  ``use_sim_time``, pass), runs per-parameter checks and an optional cross-check on
-  the merged values, rejects with a reason, and calls ``on_applied`` from the
-  post-set callback, i.e. after the new values are stored.
-* :func:`report_unknown_overrides` warns at start-up about parameter overrides
-  (params file, ``-p``) that name no declared parameter: a misspelt name would
-  otherwise be silently ignored.
-* :func:`declare_use_sim_time` gives ``use_sim_time`` the node's own default and a
-  descriptor: the nodes that consume time (controller, trajectory, recorder) follow
-  the simulator's ``/clock`` unless told otherwise, so that they run the paper's loop
-  with the simulator when started with no parameter file (``ros2 run``); an explicit
-  ``use_sim_time`` (params file, ``-p``) still wins.
-* :func:`stamp_to_ns`, :func:`set_stamp`, :func:`ns_to_stamp`,
-  :func:`ns_to_duration`, :func:`duration_to_ns`: integer-nanosecond time, the
-  unit of the lockstep protocol (t_k = k * dt exactly).
+* :func:`declare_spec` declares one :class:`~ddarm_idic.contract.parameters.Spec` with a
+  ParameterDescriptor (description, read-only, range, constraints) and returns its value (the
+  YAML/command-line override, else the default); a wrong type is a one-line StartupError.
+* :class:`ParameterValidation` is a node's ``add_on_set_parameters_callback``: it starts from
+  success (``use_sim_time`` passes), rejects with the spec's reason, and applies after the set.
+* :func:`declare_model_parameters` / :func:`load_model`: the shared arm-model parameters.
+* :func:`declare_use_sim_time`: ``use_sim_time`` with the node's own default.
+* integer-nanosecond time helpers (the unit of the lockstep protocol, t_k = k * dt exactly).
 
-Checks are plain functions ``value -> None | str`` (``None``: valid, a string: the
-reason); :func:`positive`, :func:`finite`, :func:`one_of`, :func:`length`, ... build
-them.
+Tables and defaults: docs/nodes.md.
 """
 
 from __future__ import annotations
 
-import math
-from typing import Callable, Iterable, Mapping, Optional, Sequence
+from typing import Callable, Iterable, Mapping, Optional
 
-import numpy as np
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
@@ -50,98 +29,83 @@ from rclpy.exceptions import (
 )
 from rclpy.parameter import Parameter
 
-from ddarm_idic.core.model import ArmModel, ModelError, load_arm_model
-from ddarm_idic.core.robots import ARMS
-from ddarm_idic.core.task import NAMED_TASKS, task_rows
+from ddarm_idic.contract import model as M
+from ddarm_idic.contract.model import MODEL_PARAMETER_NAMES, MODEL_PARAMETERS
+from ddarm_idic.contract.model import joint_order  # noqa: F401 (the nodes' P.joint_order)
+from ddarm_idic.contract.parameters import USE_SIM_TIME, Check, Spec, StartupError, use_sim_time
+from ddarm_idic.core.model import ArmModel
 from ddarm_idic.ros.rclpy_internal import parameter_override_names
 
-Check = Callable[[object], Optional[str]]
 
 NS_PER_S = 1_000_000_000
 
-#: Parameter types of empty-list defaults (``[]`` alone says nothing about the element type).
-_EMPTY_LIST_TYPE = Parameter.Type.DOUBLE_ARRAY
-
-
-class StartupError(RuntimeError):
-    """A parameter or model problem at start-up: the node prints the message and exits != 0."""
+_TYPES = {
+    "bool": Parameter.Type.BOOL, "integer": Parameter.Type.INTEGER,
+    "double": Parameter.Type.DOUBLE, "string": Parameter.Type.STRING,
+    "bool_array": Parameter.Type.BOOL_ARRAY, "integer_array": Parameter.Type.INTEGER_ARRAY,
+    "double_array": Parameter.Type.DOUBLE_ARRAY, "string_array": Parameter.Type.STRING_ARRAY,
+}
+_TYPE_NAMES = {
+    "bool": "a bool (true/false)",
+    "integer": "an integer",
+    "double": "a double (write 6.0, not 6)",
+    "string": "a string",
+    "bool_array": "a list of bools",
+    "integer_array": "a list of integers",
+    "double_array": "a list of doubles (write [1.0, 2.0], not [1, 2])",
+    "string_array": "a list of strings (quote y, n, on, off: YAML reads them as bools)",
+}
 
 
 # --------------------------------------------------------------------------- declaring
 
 
-def float_range(low: float, high: float, step: float = 0.0) -> FloatingPointRange:
-    """Inclusive range [low, high] for a double parameter (rclpy enforces it on every set)."""
-    return FloatingPointRange(from_value=float(low), to_value=float(high), step=float(step))
-
-
-def int_range(low: int, high: int, step: int = 1) -> IntegerRange:
-    """Inclusive range [low, high] for an integer parameter."""
-    return IntegerRange(from_value=int(low), to_value=int(high), step=int(step))
-
-
-def describe(
-    description: str,
-    *,
-    read_only: bool = False,
-    floating_point_range: FloatingPointRange | None = None,
-    integer_range: IntegerRange | None = None,
-    constraints: str = "",
-) -> ParameterDescriptor:
-    """A ParameterDescriptor with the fields the nodes use."""
+def descriptor(spec: Spec, read_only: Optional[bool] = None) -> ParameterDescriptor:
+    """The ParameterDescriptor of ``spec`` (``read_only`` overrides the spec's)."""
     desc = ParameterDescriptor(
-        description=description, read_only=read_only, additional_constraints=constraints
+        description=spec.description,
+        read_only=spec.read_only if read_only is None else read_only,
+        additional_constraints=spec.constraints,
     )
-    if floating_point_range is not None:
-        desc.floating_point_range = [floating_point_range]
-    if integer_range is not None:
-        desc.integer_range = [integer_range]
+    if spec.range is not None and spec.type == "double":
+        low, high = spec.range
+        desc.floating_point_range = [
+            FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+    elif spec.range is not None:
+        low, high = spec.range
+        desc.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
     return desc
 
 
-def declare(
-    node,
-    name: str,
-    default,
-    description: str,
-    *,
-    read_only: bool = False,
-    floating_point_range: FloatingPointRange | None = None,
-    integer_range: IntegerRange | None = None,
-    constraints: str = "",
-    empty_type: Parameter.Type = _EMPTY_LIST_TYPE,
-):
-    """Declare ``name`` once with a descriptor and return its effective value.
+def declare_spec(node, spec: Spec):
+    """Declare ``spec`` once with its descriptor and return its effective value.
 
-    ``default`` fixes the type (``0.0`` double, ``[0.0]`` double array, ...).  An
-    empty list default is declared as ``empty_type`` (DOUBLE_ARRAY unless told).
-    A type mismatch in an override (``duration:=6`` for a double) raises
+    An empty-list default is declared with the spec's type (an empty YAML list ``[]`` carries
+    none). A type mismatch in an override (``duration:=6`` for a double) raises
     :class:`StartupError` naming the parameter and the expected type.
     """
-    desc = describe(
-        description,
-        read_only=read_only,
-        floating_point_range=floating_point_range,
-        integer_range=integer_range,
-        constraints=constraints,
-    )
-    empty = isinstance(default, (list, tuple)) and len(default) == 0
+    default = spec.default
     try:
-        if empty:
-            _declare_empty(node, name, empty_type, desc)
+        if isinstance(default, (list, tuple)) and len(default) == 0:
+            _declare_empty(node, spec)
         else:
-            node.declare_parameter(name, _as_default(default), desc)
+            node.declare_parameter(spec.name, list(default) if isinstance(default, tuple)
+                                   else default, descriptor(spec))
     except InvalidParameterTypeException as exc:
-        expected = _type_name(default, empty_type)
         raise StartupError(
-            f"parameter '{name}' must be {expected}: {_first_line(exc)}"
+            f"parameter '{spec.name}' must be {_type_name(spec)}: {first_line(exc)}"
         ) from None
     except (InvalidParameterValueException, ParameterException) as exc:
-        raise StartupError(f"parameter '{name}': {_first_line(exc)}") from None
-    return node.get_parameter(name).value
+        raise StartupError(f"parameter '{spec.name}': {first_line(exc)}") from None
+    return node.get_parameter(spec.name).value
 
 
-def _declare_empty(node, name, empty_type, desc):
+def declare_specs(node, specs: Iterable[Spec]) -> dict:
+    """Declare every spec in order; {name: value}."""
+    return {spec.name: declare_spec(node, spec) for spec in specs}
+
+
+def _declare_empty(node, spec: Spec):
     """Declare a typed array parameter whose default is empty.
 
     rclpy cannot take ``[]`` as a typed default (it infers BYTE_ARRAY) and an empty
@@ -149,187 +113,52 @@ def _declare_empty(node, name, empty_type, desc):
     store ``[]`` when nothing overrode it, then apply the real (maybe read-only)
     descriptor through the public ``set_descriptor``.
     """
-    writable = describe(
-        desc.description,
-        floating_point_range=desc.floating_point_range[0] if desc.floating_point_range else None,
-        integer_range=desc.integer_range[0] if desc.integer_range else None,
-        constraints=desc.additional_constraints,
-    )
-    node.declare_parameter(name, empty_type, writable)
-    param = node.get_parameter_or(name, None)
+    ptype = _TYPES[spec.type]
+    node.declare_parameter(spec.name, ptype, descriptor(spec, read_only=False))
+    param = node.get_parameter_or(spec.name, None)
     if param is None or param.type_ == Parameter.Type.NOT_SET:
-        result = node.set_parameters([Parameter(name, empty_type, [])])[0]
+        result = node.set_parameters([Parameter(spec.name, ptype, [])])[0]
         if not result.successful:
-            raise StartupError(f"parameter '{name}': {result.reason}")
-    desc.type = empty_type.value
-    node.set_descriptor(name, desc)
+            raise StartupError(f"parameter '{spec.name}': {result.reason}")
+    desc = descriptor(spec)
+    desc.type = ptype.value
+    node.set_descriptor(spec.name, desc)
 
 
-def _as_default(default):
-    if isinstance(default, tuple):
-        return list(default)
-    return default
+def _type_name(spec: Spec) -> str:
+    if isinstance(spec.default, (list, tuple)) and not spec.default:
+        return f"a {spec.type.replace('_', ' ')}"
+    return _TYPE_NAMES[spec.type]
 
 
-def _type_name(default, empty_type) -> str:
-    if isinstance(default, bool):
-        return "a bool (true/false)"
-    if isinstance(default, int):
-        return "an integer"
-    if isinstance(default, float):
-        return "a double (write 6.0, not 6)"
-    if isinstance(default, str):
-        return "a string"
-    if isinstance(default, (list, tuple)):
-        if not default:
-            return f"a {empty_type.name.lower().replace('_', ' ')}"
-        first = default[0]
-        if isinstance(first, bool):
-            return "a list of bools"
-        if isinstance(first, int):
-            return "a list of integers"
-        if isinstance(first, float):
-            return "a list of doubles (write [1.0, 2.0], not [1, 2])"
-        return "a list of strings (quote y, n, on, off: YAML reads them as bools)"
-    return type(default).__name__
-
-
-def _first_line(exc) -> str:
+def first_line(exc) -> str:
+    """The first line of an exception's message (the nodes' one-line errors)."""
     text = str(exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
 
 
 # --------------------------------------------------------------------------- model
 
-MODEL_PARAMETER_NAMES = ("arm", "urdf_path", "locked_joints", "ee_frame", "task", "task_axes",
-                         "gravity", "joints")
-#: ``task`` values: the planar axes of ``task_axes`` (as before), or a named task of the core.
-TASKS = ("axes",) + tuple(NAMED_TASKS)
-
 
 def declare_model_parameters(node) -> dict:
     """Declare the shared, read-only arm-model parameters; return {name: value}."""
-    values = {
-        "arm": declare(
-            node, "arm", "",
-            f"a named arm of the package ({' | '.join(sorted(ARMS))}): its URDF (panda: from the "
-            "installed example-robot-data) and its locked joints; empty: urdf_path",
-            read_only=True, constraints="'' | " + " | ".join(sorted(ARMS)),
-        ),
-        "urdf_path": declare(
-            node, "urdf_path", "",
-            "URDF of the arm; empty: the package's config/ddarm2.urdf (or the URDF of arm)",
-            read_only=True,
-        ),
-        "locked_joints": declare(
-            node, "locked_joints", [],
-            "URDF joints removed from the model and held at 0 (or mid-range), e.g. a gripper's "
-            "fingers; empty: none (with arm: that arm's, e.g. the Panda's two finger joints)",
-            read_only=True, empty_type=Parameter.Type.STRING_ARRAY,
-        ),
-        "task": declare(
-            node, "task", "axes",
-            "the task: axes (the base-frame axes of task_axes, the planar arm's x, y) | position "
-            "(x, y, z: m = 3) | pose (x, y, z and the orientation, log map of SO(3): m = 6)",
-            read_only=True, constraints=" | ".join(TASKS),
-        ),
-        "ee_frame": declare(
-            node, "ee_frame", "ee_link",
-            "frame whose origin is the end-effector point x = k(q) (eq. 1)", read_only=True,
-        ),
-        "task_axes": declare(
-            node, "task_axes", ["x", "y"],
-            "with task: axes, the rows of the end-effector twist (x, y, z, rx, ry, rz) that form "
-            "the m task coordinates; quote them in YAML",
-            read_only=True,
-        ),
-        "gravity": declare(
-            node, "gravity", [0.0, 0.0, -9.81],
-            "gravity vector in the base frame (m/s^2), three doubles", read_only=True,
-        ),
-        "joints": declare(
-            node, "joints", ["joint1", "joint2", "joint3"],
-            "joint names in the order of /effort_controller/commands data (all URDF joints)",
-            read_only=True,
-        ),
-    }
-    return values
+    return declare_specs(node, MODEL_PARAMETERS)
+
+
+def _model_values(node) -> dict:
+    return {name: node.get_parameter(name).value for name in MODEL_PARAMETER_NAMES}
 
 
 def model_choice(node, urdf_from_topic: bool = False):
-    """(urdf path or None, locked joints, task axes) of the declared model parameters;
-    StartupError for a contradiction: ``arm`` with ``urdf_path`` (or with a URDF from the
-    topic), an unknown ``arm`` or ``task``, or a ``task_axes`` override that is not the
-    ``task``'s rows."""
-    get = lambda name: node.get_parameter(name).value  # noqa: E731
-    arm_name, urdf, task = get("arm"), get("urdf_path"), get("task")
-    locked = list(get("locked_joints"))
-    if arm_name and arm_name not in ARMS:
-        raise StartupError(f"invalid parameter arm: must be one of {[''] + sorted(ARMS)}, got {arm_name!r}")
-    if arm_name and (urdf or urdf_from_topic):
-        source = "urdf_path" if urdf else "model_source robot_description"
-        raise StartupError(f"arm '{arm_name}' and {source} both give the URDF: set only one")
-    if task not in TASKS:
-        raise StartupError(f"invalid parameter task: must be one of {list(TASKS)}, got {task!r}")
-    axes = list(get("task_axes"))
-    if task != "axes":
-        overridden = "task_axes" in parameter_override_names(node)
-        try:
-            same = overridden and list(task_rows(axes)) == list(task_rows(task))
-        except ValueError:
-            same = False
-        if overridden and not same:
-            raise StartupError(
-                f"task '{task}' (axes {list(NAMED_TASKS[task])}) contradicts task_axes {axes}: "
-                "leave task_axes out, or use task: axes")
-        axes = list(NAMED_TASKS[task])
-    if arm_name:
-        spec = ARMS[arm_name]
-        try:
-            urdf = str(spec.urdf_path())
-        except ModelError as exc:
-            raise StartupError(f"arm '{arm_name}': {_first_line(exc)}") from None
-        if not locked:
-            locked = list(spec.locked_joints)
-    return (urdf or None), locked, axes
+    """(urdf path or None, locked joints, task axes) of the declared model parameters
+    (:func:`ddarm_idic.contract.model.model_choice`)."""
+    return M.model_choice(_model_values(node), parameter_override_names(node), urdf_from_topic)
 
 
 def load_model(node, urdf_path=None) -> ArmModel:
     """Build the ArmModel from the declared model parameters (StartupError on any problem);
     ``urdf_path``: a URDF file that replaces the parameters' (robot_description)."""
-    get = lambda name: node.get_parameter(name).value  # noqa: E731
-    urdf, locked, axes = model_choice(node, urdf_from_topic=urdf_path is not None)
-    try:
-        arm = load_arm_model(
-            urdf_path or urdf,
-            ee_frame=get("ee_frame"),
-            task_axes=axes,
-            gravity=list(get("gravity")),
-            locked_joints=locked or None,
-        )
-        joint_order(arm, get("joints"))
-    except ModelError as exc:
-        raise StartupError(_first_line(exc)) from None
-    return arm
-
-
-def joint_order(arm: ArmModel, joints: Sequence[str]) -> np.ndarray:
-    """Model velocity index of every name in ``joints`` (ModelError unless a permutation).
-
-    ``command[i]`` belongs to joint ``joints[i]``, so ``tau[order] = command``.
-    """
-    joints = list(joints)
-    model_names = list(arm.joint_names)
-    if len(joints) != len(set(joints)):
-        raise ModelError(f"joints {joints} contain duplicates")
-    unknown = [name for name in joints if name not in model_names]
-    if unknown:
-        raise ModelError(f"joints {unknown} are not in the URDF (joints: {model_names})")
-    missing = [name for name in model_names if name not in joints]
-    if missing:
-        raise ModelError(f"joints must list every URDF joint; missing {missing}")
-    model = arm.model
-    return np.array([model.joints[model.getJointId(name)].idx_v for name in joints], dtype=int)
+    return M.load_model(_model_values(node), parameter_override_names(node), urdf_path)
 
 
 # --------------------------------------------------------------------------- overrides
@@ -356,10 +185,10 @@ def report_unknown_overrides(node) -> list:
 class ParameterValidation:
     """On-set and post-set parameter callbacks of a node.
 
-    ``checks`` maps a parameter name to a check ``value -> None | reason``.
-    ``cross_check(values) -> None | reason`` sees every current value merged with the
-    proposed ones (rclpy calls the on-set callback once per parameter even for a
-    multi-parameter request).  ``on_applied(params)`` runs after rclpy stored the
+    ``checks`` maps a parameter name to a check ``value -> None | reason`` (or use
+    :meth:`for_specs`). ``cross_check(values) -> None | reason`` sees every current value
+    merged with the proposed ones (rclpy calls the on-set callback once per parameter even
+    for a multi-parameter request).  ``on_applied(params)`` runs after rclpy stored the
     accepted values (post-set callback): apply them there.
     """
 
@@ -376,6 +205,12 @@ class ParameterValidation:
         self.on_applied = on_applied
         node.add_on_set_parameters_callback(self._on_set)
         node.add_post_set_parameters_callback(self._post_set)
+
+    @classmethod
+    def for_specs(cls, node, specs: Iterable[Spec], cross_check=None, on_applied=None):
+        """The validation of ``specs``' checks."""
+        checks = {spec.name: spec.check for spec in specs if spec.check is not None}
+        return cls(node, checks, cross_check, on_applied)
 
     def reason(self, params: Iterable[Parameter]) -> Optional[str]:
         """Why this set of parameters is rejected, or None when it is valid."""
@@ -404,7 +239,8 @@ class ParameterValidation:
 
     def validate_current(self):
         """Run the checks on the values the node started with (StartupError if invalid)."""
-        params = [self.node.get_parameter(name) for name in self.checks if self.node.has_parameter(name)]
+        params = [self.node.get_parameter(name) for name in self.checks
+                  if self.node.has_parameter(name)]
         why = self.reason(params)
         if why:
             raise StartupError(f"invalid parameter {why}")
@@ -422,102 +258,7 @@ class ParameterValidation:
             self.on_applied(list(params))
 
 
-# checks ---------------------------------------------------------------------
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def finite(value) -> Optional[str]:
-    if not _is_number(value) or not math.isfinite(value):
-        return f"must be a finite number, got {value!r}"
-    return None
-
-
-def positive(value) -> Optional[str]:
-    why = finite(value)
-    if why:
-        return why
-    return None if value > 0 else f"must be > 0, got {value!r}"
-
-
-def non_negative(value) -> Optional[str]:
-    why = finite(value)
-    if why:
-        return why
-    return None if value >= 0 else f"must be >= 0, got {value!r}"
-
-
-def in_range(low: float, high: float, low_open: bool = False, high_open: bool = False) -> Check:
-    """low <= value <= high (open ends with ``low_open`` / ``high_open``)."""
-
-    def check(value):
-        why = finite(value)
-        if why:
-            return why
-        ok_low = value > low if low_open else value >= low
-        ok_high = value < high if high_open else value <= high
-        if ok_low and ok_high:
-            return None
-        return f"must be in {'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}, got {value!r}"
-
-    return check
-
-
-def one_of(choices: Iterable[str]) -> Check:
-    choices = tuple(choices)
-
-    def check(value):
-        return None if value in choices else f"must be one of {list(choices)}, got {value!r}"
-
-    return check
-
-
-def length(count: int, element: Check | None = None) -> Check:
-    """A list of exactly ``count`` elements, each passing ``element``."""
-
-    def check(value):
-        values = list(value)
-        if len(values) != count:
-            return f"must have {count} elements, got {len(values)}"
-        return each(element)(values) if element else None
-
-    return check
-
-
-def each(element: Check) -> Check:
-    """Every element of a list passes ``element``."""
-
-    def check(value):
-        for i, item in enumerate(list(value)):
-            why = element(item)
-            if why:
-                return f"element {i}: {why}"
-        return None
-
-    return check
-
-
-def all_of(*checks: Check) -> Check:
-    def check(value):
-        for c in checks:
-            why = c(value)
-            if why:
-                return why
-        return None
-
-    return check
-
-
 # --------------------------------------------------------------------------- time
-
-USE_SIM_TIME = "use_sim_time"
-_USE_SIM_TIME_HELP = {
-    True: "true (this node's default): time from /clock, the simulator's sim time; "
-          "false: wall time (a real arm, no /clock)",
-    False: "false (this node's default): wall time; true: time from /clock",
-}
 
 
 def declare_use_sim_time(node, default: bool) -> bool:
@@ -531,8 +272,7 @@ def declare_use_sim_time(node, default: bool) -> bool:
     parameter callbacks exist.
     """
     node.undeclare_parameter(USE_SIM_TIME)
-    return declare(node, USE_SIM_TIME, bool(default), _USE_SIM_TIME_HELP[bool(default)])
-
+    return declare_spec(node, use_sim_time(default))
 
 
 def stamp_to_ns(stamp) -> int:

@@ -58,37 +58,6 @@ def gain_check(m):
     return lambda value: gain_matrix(value, m)[1]
 
 
-def per_joint_check(joints, upper=None, what="limit", allow_zero=False, upper_name="the URDF effort limit"):
-    """A list of one finite number per joint, > 0 (>= 0 with allow_zero), <= upper[i] if given."""
-
-    def check(value):
-        values = list(value)
-        if len(values) != len(joints):
-            return f"must have {len(joints)} values (one per joint, joints order), got {len(values)}"
-        for i, (name, v) in enumerate(zip(joints, values)):
-            if not (isinstance(v, float) and math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
-                return f"{what} of {name} must be a finite number {'>= 0' if allow_zero else '> 0'}, got {v!r}"
-            if upper is not None and v > upper[i] * (1.0 + 1e-12):
-                return f"{what} of {name} ({v}) exceeds {upper_name} ({upper[i]})"
-        return None
-
-    return check
-
-
-def finite_list_check(count, bound=math.inf):
-    def check(value):
-        values = list(value)
-        if len(values) != count:
-            return f"must have {count} values, got {len(values)}"
-        if not all(isinstance(v, float) and math.isfinite(v) for v in values):
-            return f"must be finite numbers, got {values}"
-        if any(abs(v) > bound for v in values):
-            return f"must be within +-{bound:g}, got {values}"
-        return None
-
-    return check
-
-
 def gains_with(old: ImpedanceGains, staged: dict, m: int) -> ImpedanceGains:
     """The gains after a staged change (values already validated)."""
     return ImpedanceGains(

@@ -13,7 +13,9 @@ from rclpy_peer import RosPeer
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from ddarm_idic.nodes.simulator import DRIVER_RATE_STATE_TOPIC, DRIVER_RATE_WRENCH_TOPIC
+from ddarm_idic.contract.topics import DRIVER_RATE_STATES, DRIVER_RATE_WRENCH
+
+DRIVER_RATE_STATE_TOPIC, DRIVER_RATE_WRENCH_TOPIC = DRIVER_RATE_STATES.name, DRIVER_RATE_WRENCH.name
 
 DT_NS = 40_000
 TICK_NS = 100 * DT_NS

@@ -16,10 +16,10 @@ CONTROLLER_REMAP_ARGS = ["-r", "/joint_states:=/simulator/driver_rate/joint_stat
 
 
 def test_controller_remaps_name_the_simulators_copies():
-    from ddarm_idic.nodes.simulator import DRIVER_RATE_STATE_TOPIC, DRIVER_RATE_WRENCH_TOPIC
+    from ddarm_idic.contract.topics import DRIVER_RATE_STATES, DRIVER_RATE_WRENCH
 
     assert dict(bringup.CONTROLLER_REMAPPINGS) == {
-        "/joint_states": DRIVER_RATE_STATE_TOPIC, "/ft_sensor/wrench": DRIVER_RATE_WRENCH_TOPIC}
+        "/joint_states": DRIVER_RATE_STATES.name, "/ft_sensor/wrench": DRIVER_RATE_WRENCH.name}
 
 
 def args(**kw):

@@ -8,7 +8,8 @@ import json
 import re
 from pathlib import Path
 
-from ddarm_idic.nodes.recorder import CONTRACT_TOPICS, DEFAULT_TOPICS
+from ddarm_idic.contract.recorder import DEFAULT_TOPICS
+from ddarm_idic.contract.topics import BY_NAME
 
 LAYOUT = Path(__file__).resolve().parents[2] / "docs" / "foxglove_layout.json"
 FIG3_TOPICS = {"/joint_states", "/idic/task_error", "/idic/null_velocity", "/idic/null_velocity_reference",
@@ -65,7 +66,7 @@ def test_layout_plots_fig3_from_the_demo_bags_topics():
         topic, fields = match.group(1), match.group(2).split(".")
         assert topic in DEFAULT_TOPICS, f"{topic} is not recorded by default"
         topics.add(topic)
-        msg_class = message_class(CONTRACT_TOPICS[topic][0])
+        msg_class = message_class(BY_NAME[topic].type)
         kind = resolve(msg_class, fields)
         assert kind in ("double", "float"), (path["value"], kind)  # a number to plot
         for index in re.findall(r"\[(\d+)\]", path["value"]):

@@ -2,7 +2,7 @@
 
 from conftest import CONFIG
 
-from ddarm_idic.nodes.recorder import DEFAULT_TOPICS
+from ddarm_idic.contract.recorder import DEFAULT_TOPICS
 from ddarm_idic.cli.recording_gate import STATE_TOPICS, recorded_state_topics, recorder_topics
 
 

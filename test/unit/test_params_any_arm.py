@@ -14,7 +14,7 @@ from ddarm_idic.core.robots import load_named_arm
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.nodes.idic_controller import reference_from_message
 from ddarm_idic.nodes.simulator import SimulatorNode
-from ddarm_idic.runtime.parameters import controller_parameters
+from ddarm_idic.contract.controller import controller_parameters
 
 PANDA_JOINTS = "joints:=[" + ", ".join(f"panda_joint{i}" for i in range(1, 8)) + "]"
 PANDA = ["-p", "arm:=panda", "-p", "ee_frame:=panda_hand_tcp", "-p", PANDA_JOINTS]

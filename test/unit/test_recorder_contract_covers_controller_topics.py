@@ -7,7 +7,7 @@ import re
 
 from conftest import REPO
 
-from ddarm_idic.nodes.recorder import CONTRACT_TOPICS
+from ddarm_idic.contract.topics import BY_NAME
 
 ROW = re.compile(r"^\| `(/[^`]+)`(?:, `(/[^`]+)`)? \| (\w+)/(\w+)\b[^|]*\| (\w+) \|")
 
@@ -36,8 +36,8 @@ def test_every_topic_of_the_package_nodes_is_in_the_contract():
     for topic, msgtype, publisher in documented_topics():
         if publisher not in package_nodes or topic.startswith("/simulator/driver_rate"):
             continue  # the control-rate copies go to the controller only (the bag has /joint_states)
-        if topic not in CONTRACT_TOPICS:
+        if topic not in BY_NAME:
             missing.append(topic)
-        elif CONTRACT_TOPICS[topic][0] != msgtype:
-            wrong.append((topic, CONTRACT_TOPICS[topic][0], msgtype))
+        elif BY_NAME[topic].type != msgtype:
+            wrong.append((topic, BY_NAME[topic].type, msgtype))
     assert not missing and not wrong, (missing, wrong)

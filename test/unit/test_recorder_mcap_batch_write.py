@@ -6,7 +6,7 @@ import numpy as np
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
-from ddarm_idic.nodes.recorder import McapBatchWriter
+from ddarm_idic.bag.mcap_batch import McapBatchWriter
 from ddarm_idic.bag.files import BAG_VERSION, message_definition, storage_plugin
 
 TOPICS = {"/joint_states": "sensor_msgs/msg/JointState", "/ft_sensor/wrench": "geometry_msgs/msg/WrenchStamped",

@@ -7,9 +7,9 @@ import threading
 import numpy as np
 
 from ddarm_idic.core.control_law import ImpedanceGains
-from ddarm_idic.runtime.gain_staging import (
-    GainStaging, finite_list_check, gain_matrix, gains_with, per_joint_check,
-)
+from ddarm_idic.contract.parameters import finite_list as finite_list_check
+from ddarm_idic.contract.parameters import per_joint as per_joint_check
+from ddarm_idic.runtime.gain_staging import GainStaging, gain_matrix, gains_with
 
 
 def test_gain_matrix_formats_and_checks():

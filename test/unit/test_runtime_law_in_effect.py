@@ -10,7 +10,7 @@ everything else is a contradiction whose reason names both parameters.  The laws
 import pytest
 
 from ddarm_idic.core.laws import LAWS
-from ddarm_idic.runtime.parameters import law_cross_check, law_in_effect, reachable_laws
+from ddarm_idic.runtime.law_choice import law_cross_check, law_in_effect, reachable_laws
 
 # (controller_law, weighting) -> the law run, or None for a contradiction; written out by hand
 EXPECTED = {

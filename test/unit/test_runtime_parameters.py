@@ -1,4 +1,4 @@
-"""runtime.parameters: every default passes its own check; config/ddarm_idic.yaml repeats every
+"""contract.controller: every default passes its own check; config/ddarm_idic.yaml repeats every
 default of the controller; config/real_arm.yaml names only parameters that exist, with values
 their checks accept (and the real-arm choices: realtime mode, system clock, hold)."""
 
@@ -6,7 +6,7 @@ import yaml
 
 from conftest import REPO
 from ddarm_idic.core.model import load_arm_model
-from ddarm_idic.runtime.parameters import controller_parameters
+from ddarm_idic.contract.controller import controller_parameters
 
 MODEL = {"arm", "urdf_path", "locked_joints", "ee_frame", "task", "task_axes", "gravity", "joints",
          "use_sim_time", "model_source"}
@@ -25,8 +25,8 @@ def section(name, node="idic_controller"):
 def test_defaults_pass_their_checks():
     for spec in specs().values():
         assert spec.check is None or spec.check(spec.default) is None, spec.name
-        if spec.float_range:
-            assert spec.float_range[0] <= spec.default <= spec.float_range[1], spec.name
+        if spec.range:
+            assert spec.range[0] <= spec.default <= spec.range[1], spec.name
 
 
 def test_demo_config_repeats_every_default():

@@ -11,7 +11,7 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
-from ddarm_idic.nodes.simulator import joint_state_template, wrench_template
+from ddarm_idic.ros.serialized import joint_state_template, wrench_template
 
 RNG = np.random.default_rng(7)
 STAMPS = [(0, 0), (0, 40_000), (6, 599_960_000), (2**31 - 1, 999_999_999), (1797704159, 1)]

@@ -1,0 +1,157 @@
+"""idic_controller's parameters (after the model parameters of ``contract/model.py``).
+
+:func:`controller_parameters` gives one Spec per parameter for the loaded arm; the one check
+across parameters is :func:`ddarm_idic.runtime.law_choice.law_cross_check`. Table:
+docs/nodes.md (generated).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ddarm_idic.core.controller import WEIGHTINGS
+from ddarm_idic.core.decomposition import BASES
+from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAWS
+from ddarm_idic.core.objectives import OBJECTIVES
+from ddarm_idic.runtime.gain_staging import MAX_GAIN, gain_check
+from ddarm_idic.runtime.safe_command import SAFE_COMMANDS
+from ddarm_idic.runtime.wrench_intake import FT_SIGNS
+
+from .parameters import Spec, finite_list, in_range, integer_in, one_of, per_joint
+
+NODE_NAME = "idic_controller"
+MODES = ("lockstep", "realtime", "timer")
+MODEL_SOURCES = ("urdf_path", "robot_description")
+RELIABILITIES = ("auto", "reliable", "best_effort")
+#: Values of the deprecated ``weighting``: empty (the metric of controller_law) or a metric.
+WEIGHTING_VALUES = ("",) + WEIGHTINGS
+#: Sanity bounds of hold_damping (N m s/rad) and ft_bias (N, N m).
+MAX_DAMPING = 1e6
+MAX_BIAS = 1e6
+
+#: Declared before the model is loaded (it says where the model comes from).
+MODEL_SOURCE = Spec(
+    "model_source", "urdf_path", "where the arm model comes from: urdf_path (the file; empty: "
+    "the package's) | robot_description (the URDF on the robot_description topic, "
+    "std_msgs/String, transient local, as robot_state_publisher serves it)",
+    one_of(MODEL_SOURCES), True, constraints=" | ".join(MODEL_SOURCES))
+
+
+def root_frame_check(arm):
+    """The check of ``base_frame``: the model's fixed root frame."""
+
+    def check(value):
+        if value not in arm.frame_names():
+            return f"'{value}' is not a frame of the model"
+        frame = arm.model.frames[arm.model.getFrameId(value)]
+        if frame.parentJoint != 0 or not np.allclose(frame.placement.homogeneous, np.eye(4)):
+            return f"'{value}' must be the fixed root frame of the model ({arm.base_frame})"
+        return None
+
+    return check
+
+
+def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> list:
+    """Every parameter of idic_controller after the model parameters and ``model_source``
+    (``joints`` order limits; ``base_frame_check`` default: :func:`root_frame_check`)."""
+    m, n = arm.m, arm.n
+    gains = f"{m * m} values (row-major) or {m} (diagonal); symmetric positive definite"
+    gain_format = (
+        "m x m row-major (rows in task order: position rows, then orientation rows), or m values "
+        f"for a diagonal; finite, symmetric, positive definite, eigenvalues <= {MAX_GAIN:g}; the "
+        "defaults fit m = 2 only (a pose task needs 6 or 36 values)")
+    S = Spec
+    return [
+        S("base_frame", "base_link", "frame of the task coordinates, the reference and the "
+          "published errors/forces; must be the model's fixed root frame "
+          f"({arm.base_frame})", base_frame_check or root_frame_check(arm), True),
+        S("mode", "lockstep", "lockstep: one tick per simulator tick state, a pure function of "
+          "sim time | realtime (real arms): a tick on the first state at or after each control "
+          "period, latency compensated | timer: a control_rate timer on the node clock (slower "
+          "drivers)", one_of(MODES), True, constraints=" | ".join(MODES)),
+        S("wait_for_reference", False, "lockstep: no tick before a valid /idic/reference has "
+          "arrived (the simulator waits at its tick state meanwhile; the newest state is "
+          "computed when the reference arrives, a warning every second after 2 s of wall time), "
+          "so the run has the path from its first tick whatever the order of discovery; bringup "
+          "and the launch file set it in lockstep. Other modes: ignored", read_only=True),
+        S("control_rate", 250.0, "control rate (Hz): the tick period of every mode",
+          in_range(0.0, 10000.0, low_open=True), True, (0.0, 10000.0)),
+        S("alpha", 0.8, "force feedback ratio alpha of eq. 20 / 28 (0 < alpha <= 1; eq. 28: "
+          "(1 - alpha) J^T f)", in_range(0.0, 1.0, low_open=True), range=(0.0, 1.0),
+          constraints="0 < alpha <= 1"),
+        S("Bd", [60.0, 0.0, 0.0, 60.0], "desired task damping B_d (N s/m, N m s/rad on "
+          f"orientation rows, eq. 30): {gain_format}", gain_check(m), constraints=gains),
+        S("Kd", [900.0, 0.0, 0.0, 900.0], "desired task stiffness K_d (N/m, N m/rad on "
+          f"orientation rows, eq. 30): {gain_format}", gain_check(m), constraints=gains),
+        S("beta_N", 20.0, "null-space velocity gain beta_N (1/s, B_N = beta_N Lambda_N, eq. 29)",
+          in_range(0.0, MAX_GAIN, low_open=True), range=(0.0, MAX_GAIN), constraints="> 0"),
+        S("kappa", 100.0, "gain kappa of the objective's gradient in the null velocity "
+          "reference (section 5); 0: null motion only damped", in_range(0.0, MAX_GAIN),
+          range=(0.0, MAX_GAIN), constraints=">= 0"),
+        S("objective", "manipulability", "secondary objective whose gradient the null motion "
+          "climbs (x_Nd' = kappa Lambda_N^-1 V^T grad p): manipulability (the paper's) | "
+          "joint_centre (the joints toward mid-range) | joint_limits (away from the URDF limits)",
+          one_of(OBJECTIVES), True, constraints=" | ".join(OBJECTIVES)),
+        S("null_basis", "euclidean", "normalisation of the null basis V: euclidean (V^T V = I, "
+          "the paper's) | weighted (V^T W V = I; with W = H, Lambda_N = I: better conditioned on "
+          "7-joint arms, what the Panda runs)", one_of(BASES), True,
+          constraints=" | ".join(BASES)),
+        S("controller_law", DEFAULT_LAW, "the control law (docs/why_idic.md): " + " | ".join(
+            f"{name} ({LAW_DESCRIPTIONS[name]})" for name in LAWS) + "; the warm-up runs this "
+          "law's tick before the first state", one_of(LAWS), True, constraints=" | ".join(LAWS)),
+        S("weighting", "", "deprecated, use controller_law: empty (the metric W of "
+          "controller_law) | inertia (W = H) | identity (W = I: with controller_law idic, the "
+          "older spelling of identity_weighting; switches between the two at runtime); a metric "
+          "that contradicts controller_law is a start-up error or a rejected set; a non-empty "
+          "value logs a deprecation warning", one_of(WEIGHTING_VALUES),
+          constraints="'' | " + " | ".join(WEIGHTINGS)),
+        S("torque_limits", [200.0, 100.0, 40.0], "torque limit (N m) per joint in joints order; "
+          "the command is clipped to +-limit", per_joint(joints, urdf_limits),
+          constraints=f"{n} values, 0 < limit <= URDF effort limit {list(urdf_limits)}"),
+        S("use_force_feedback", True, "use the measured wrench as f (eq. 28); false: f = 0 and "
+          "no waiting for the wrench"),
+        S("torque_rate_limit", 0.0, "largest change of each joint's command per second (N m/s): "
+          "the command moves toward the computed torque by at most this times the control "
+          "period per tick, starting from zero; 0: off. The safe command is never delayed (the "
+          "ramp restarts from it)", in_range(0.0, MAX_GAIN), range=(0.0, MAX_GAIN)),
+        S("latency_compensation", True, "realtime mode: predict the state to stamp + measured "
+          "latency + command_delay and sample the reference there"),
+        S("command_delay", 0.0005, "realtime mode: s from a command's publication to when the "
+          "driver applies it (transport + on average half a driver cycle)", in_range(0.0, 0.1),
+          range=(0.0, 0.1)),
+        S("stale_periods", 10, "realtime/timer: missed driver periods (observed state period) "
+          "after which the input is stale and the safe command is sent", integer_in(1, 100000),
+          range=(1, 100000)),
+        S("stale_timeout_min", 0.05, "realtime/timer: floor (s) of the stale timeout (sim time "
+          "with use_sim_time); also the oldest wrench (stamp age) a tick uses",
+          in_range(0.001, 60.0), range=(0.001, 60.0)),
+        S("safe_command", "zero_torque", "what a stale input, a singular state or a non-finite "
+          "torque gets: zero_torque | hold (gravity compensation + joint damping hold_damping)",
+          one_of(SAFE_COMMANDS), constraints=" | ".join(SAFE_COMMANDS)),
+        S("hold_damping", [10.0, 5.0, 1.0], "joint damping D (N m s/rad, joints order) of the "
+          "hold safe command", per_joint(joints, [MAX_DAMPING] * n, "damping", allow_zero=True,
+                                         upper_name="the sanity bound"),
+          constraints=f"{n} values in [0, {MAX_DAMPING:g}]"),
+        S("join_max_speed", 0.55, "task speed limit (m/s) of a join to a late, far or new "
+          "reference (the target's own speed at the join's ends is allowed); with orientation "
+          "rows on the norm of (v, rotation-vector rate), m/s and rad/s together",
+          in_range(0.0, 100.0, low_open=True), range=(0.0, 100.0)),
+        S("join_max_acceleration", 3.0, "task acceleration limit (m/s^2) of a join (likewise)",
+          in_range(0.0, 1000.0, low_open=True), range=(0.0, 1000.0)),
+        S("join_position_tolerance", 0.001, "a new target within this distance (m) of the arm "
+          "(and join_velocity_tolerance) is tracked as is, without a join", in_range(0.0, 1.0),
+          range=(0.0, 1.0)),
+        S("join_velocity_tolerance", 0.01, "... and within this velocity difference (m/s)",
+          in_range(0.0, 10.0), range=(0.0, 10.0)),
+        S("ft_sign", "on_environment", "what the wrench's force is: on_environment (exerted by "
+          "the end-effector on the environment, the paper's f, the simulator's) | on_sensor "
+          "(exerted on the sensor, what an F/T sensor reports)", one_of(FT_SIGNS),
+          constraints=" | ".join(FT_SIGNS)),
+        S("ft_bias", [0.0] * 6, "sensor bias subtracted from every wrench (fx fy fz tx ty tz, "
+          "in its own frame); set by ~/zero_ft_sensor", finite_list(6, MAX_BIAS),
+          constraints=f"6 values within +-{MAX_BIAS:g}"),
+        S("input_reliability", "auto", "QoS reliability of the /joint_states and "
+          "/ft_sensor/wrench subscriptions: auto (reliable in lockstep, best_effort otherwise: "
+          "the newest state, not a backlog) | reliable | best_effort (matches any publisher)",
+          one_of(RELIABILITIES), True, constraints=" | ".join(RELIABILITIES)),
+    ]
