@@ -9,7 +9,7 @@ from ddarm_idic.runtime.law_choice import law_cross_check
 from .controller import MODEL_SOURCE, controller_parameters
 from .fake_arm_driver import FAKE_ARM_PARAMETERS
 from .model import MODEL_PARAMETERS, joint_order
-from .parameters import use_sim_time
+from .parameters import USE_SIM_TIME, Spec, use_sim_time
 from .recorder import RECORDER_PARAMETERS
 from .simulator import simulator_parameters, simulator_cross_check
 from .trajectory import TRAJECTORY_PARAMETERS, trajectory_cross_check
@@ -23,6 +23,15 @@ USE_SIM_TIME_DEFAULTS = {"simulator": False, "idic_controller": True, "trajector
                          "recorder": True, "fake_arm_driver": False}
 CROSS_CHECKS = {"simulator": simulator_cross_check, "idic_controller": law_cross_check,
                 "trajectory": trajectory_cross_check}
+
+
+def use_sim_time_spec(node: str) -> Spec:
+    """``use_sim_time`` of ``node``: re-declared with the node's default, or rclpy's own."""
+    if USE_SIM_TIME_DEFAULTS[node]:
+        return use_sim_time(True)
+    source = ("the simulator is the clock source (/clock)" if node == "simulator"
+              else "stamps on the system clock, as a real driver")
+    return Spec(USE_SIM_TIME, False, f"rclpy's own (default false): {source}")
 
 
 def own_parameters(node: str, arm=None, joints=None) -> list:
@@ -49,4 +58,4 @@ def node_parameters(node: str, arm=None, joints=None) -> list:
     """Every parameter ``node`` declares: use_sim_time, the model parameters (if it loads the
     arm), then its own (:func:`own_parameters`)."""
     model = list(MODEL_PARAMETERS) if node in MODEL_NODES else []
-    return [use_sim_time(USE_SIM_TIME_DEFAULTS[node])] + model + own_parameters(node, arm, joints)
+    return [use_sim_time_spec(node)] + model + own_parameters(node, arm, joints)

@@ -28,9 +28,9 @@ MODEL_PARAMETERS = (
          constraints="'' | " + " | ".join(sorted(ARMS))),
     Spec("urdf_path", "", "URDF of the arm; empty: the package's config/ddarm2.urdf (or the URDF "
          "of arm)", read_only=True),
-    Spec("locked_joints", [], "URDF joints removed from the model and held at 0 (or mid-range), "
-         "e.g. a gripper's fingers; empty: none (with arm: that arm's, e.g. the Panda's two "
-         "finger joints)", read_only=True, type="string_array"),
+    Spec("locked_joints", [], "URDF joints removed from the model and held at 0 (mid-range when 0 "
+         "is outside the limits), e.g. a gripper's fingers; empty: none (with arm: that arm's, "
+         "e.g. the Panda's two finger joints)", read_only=True, type="string_array"),
     Spec("task", "axes", "the task: axes (the base-frame axes of task_axes, the planar arm's x, "
          "y) | position (x, y, z: m = 3) | pose (x, y, z and the orientation, log map of SO(3): "
          "m = 6); a task_axes override that is not the task's rows is a start-up error",

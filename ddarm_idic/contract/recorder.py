@@ -46,7 +46,7 @@ RECORDER_PARAMETERS = (
       range=(1, 1_000_000)),
     S("discovery_period", 0.5, "s of wall time between looks at the graph for topics still "
       "without subscription", read_only=True, range=(0.05, 60.0)),
-    S("report_period", 0.0, "s of wall time between progress lines (counts); 0: none, only the "
-      "summary at the end", report_period_check, range=(0.0, 3600.0)),
+    S("report_period", 0.0, "s of wall time between progress lines (counts), 0 or >= 0.1; 0: none, "
+      "only the summary at the end", report_period_check, range=(0.0, 3600.0)),
 )
 del S

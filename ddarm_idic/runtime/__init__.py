@@ -1,7 +1,7 @@
-"""The controller's runtime, without ROS: what ``nodes/idic_controller.py`` calls.
+"""The nodes' rules, without ROS: what ``nodes/idic_controller.py`` (and the simulator) call.
 
 Each module is one idea, a small class with plain numbers in and decisions out, and
-its own unit tests (``test/test_runtime_*.py``).  The node declares parameters,
+its own unit tests (``test/unit/test_runtime_*.py``).  The node declares parameters,
 converts messages to arrays, calls these and publishes; docs/nodes.md maps every
 runtime rule to its class and its test.
 
@@ -17,8 +17,12 @@ module                 decides
 ``watchdog``           when the real-time input is stale (missed driver periods, a floor)
 ``safe_command``       zero_torque or hold (gravity compensation + joint damping)
 ``command_shaper``     joints order, rate limit, the safe command never delayed
-``gain_staging``       which parameter values are valid; all applied at the next tick
+``gain_staging``       which gains are valid; all changes applied at the next tick
+``law_choice``         which control law runs (controller_law, the deprecated weighting)
 ``control_loop``       one tick: prediction, target, core torque, command
 ``statistics``         tick cost and latency for the exit line
+``sim_setup``          the simulator's start pose and contact from its parameters
+``pacing``             when the simulator's real-time loops sleep, and their real-time factor
+``sim_run``            what the simulator counts, and its summary line
 =====================  ==================================================================
 """
