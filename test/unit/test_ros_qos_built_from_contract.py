@@ -16,7 +16,8 @@ def test_profiles_follow_the_contract():
     record = Q.profile(T.RECORD_QOS)
     assert record.durability == DurabilityPolicy.TRANSIENT_LOCAL and record.depth == 1000
     assert record.reliability == ReliabilityPolicy.RELIABLE
-    assert Q.profile(T.Qos("best_effort", "volatile", 5, "keep_all")).history == HistoryPolicy.KEEP_ALL
+    keep_all = Q.profile(T.Qos("best_effort", "volatile", 5, "keep_all"))
+    assert keep_all.history == HistoryPolicy.KEEP_ALL
     assert Q.profile(T.STATE_STREAM_QOS).depth == 100_000
 
 
