@@ -32,7 +32,7 @@ from ddarm_idic.ros.executors import ignore_further_sigint
 from ddarm_idic.ros import qos as Q
 from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, serialized_publisher, take
 from ddarm_idic.ros.serialized import CDR_STAMP, joint_state_template, wrench_template
-from ddarm_idic.runtime.pacing import Pacer
+from ddarm_idic.runtime.pacing import CommandWait, Pacer
 from ddarm_idic.runtime.sim_run import RunCounters, summary_line
 from ddarm_idic.runtime.sim_setup import (
     StartPoseError, contact_from, contact_text, model_text, start_configuration,
@@ -90,6 +90,8 @@ class SimulatorNode(Node):
         self.clock_msg = Clock()
         self._zero_torque = np.zeros(arm.n)
         self._command_torque = np.zeros(arm.n)
+        self._command_pending = False  # a valid command arrived since the last tick
+        self.counts = RunCounters()
 
         # -- ROS interfaces ----------------------------------------------------------
         self.wrench_pub = Q.publisher(self, T.WRENCH)
@@ -101,9 +103,6 @@ class SimulatorNode(Node):
         self._publish_state = serialized_publisher(self.state_pub)
         self.command_sub = Q.subscription(self, T.COMMANDS, self._accept_command,
                                           T.COMMAND_READER_QOS)
-
-        self.counts = RunCounters()
-        self._command_pending = False  # a valid command arrived since the last tick
 
         x0 = end_effector_position(arm, self.sim.q)
         self.get_logger().info(
@@ -335,9 +334,7 @@ class SimulatorNode(Node):
     def _wait_for_command(self, executor, commands):
         """Block until a command arrives after the tick state (``commands``: a wait set on the
         command subscription), serving parameters every SERVE_PERIOD of wall time."""
-        start = time.monotonic()
-        republish_at = start + REPUBLISH_PERIOD
-        timed_out = False
+        wait = CommandWait(time.monotonic(), self.lockstep_timeout, REPUBLISH_PERIOD)
         while True:
             now = time.monotonic()
             if now >= self._serve_at:
@@ -352,32 +349,26 @@ class SimulatorNode(Node):
                 self._accept_command(got[0])
             if self._command_pending:
                 break
-            if now >= republish_at:
+            if wait.republish_due(now):
                 self._publish_tick()
-                republish_at = now + REPUBLISH_PERIOD
-            if now - start >= self.lockstep_timeout:
-                if not timed_out:
-                    timed_out = True
+            expired = wait.expired(now)
+            if expired:
+                if expired == 2:  # the first time in this wait
                     self.counts.lockstep_timeouts += 1
+                sim_time = self.sim.step_count * self.dt_ns * 1e-9
                 if self.on_lockstep_timeout == "zero_torque":
                     self.get_logger().warn(
                         f"lockstep: no command for {self.lockstep_timeout:g} s at sim time "
-                        f"{self.sim.step_count * self.dt_ns * 1e-9:.4f} s: running the next "
-                        "control period with zero torque",
+                        f"{sim_time:.4f} s: running the next control period with zero torque",
                         throttle_duration_sec=5.0,
                     )
                     return self._zero_torque
                 self.get_logger().warn(
-                    f"lockstep: waiting for a command on /effort_controller/commands for "
-                    f"{now - start:.1f} s; sim time frozen at "
-                    f"{self.sim.step_count * self.dt_ns * 1e-9:.4f} s",
+                    f"lockstep: waiting for a command on {T.COMMANDS.name} for "
+                    f"{now - wait.start:.1f} s; sim time frozen at {sim_time:.4f} s",
                     throttle_duration_sec=5.0,
                 )
-                wait = republish_at - now
-            else:
-                wait = min(republish_at, start + self.lockstep_timeout) - now
-            wait = min(wait, self._serve_at - now)
-            commands.wait(int(max(wait, 0.0) * 1e9))
+            commands.wait(int(wait.sleep(now, self._serve_at) * 1e9))
         self._command_pending = False
         return self._command_torque
 
