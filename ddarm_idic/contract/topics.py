@@ -51,14 +51,14 @@ class Service:
 RECORD_DEPTH = 1000
 RECORD_QOS = Qos("reliable", "transient_local", RECORD_DEPTH)
 #: The controller's writer of /effort_controller/commands: VOLATILE (a driver that joins late
-#: never gets an old command), but as deep as the record for a reliable reader that lags: with
-#: depth 10 a recorder starved of CPU for 40 ms of ticks lost commands from its bag (20 in one
-#: loaded run). A driver keeps what its own reader depth says: nothing old is applied.
+#: never gets an old command), but as deep as the record for a reliable reader that lags (a
+#: recorder starved of CPU; bench/README.md: what depth 10 lost). A driver keeps what its own
+#: reader depth says: nothing old is applied.
 COMMAND_WRITER_QOS = Qos("reliable", "volatile", RECORD_DEPTH)
 #: The simulator's reader of /effort_controller/commands (one command per tick is waited for).
 COMMAND_READER_QOS = Qos("reliable", "volatile", 10)
 #: The simulator's 25 kHz writers: 4 s of history, so a reliable reader (the recorder) that falls
-#: behind under CPU load still gets every sample (bench/README.md has the losses of shorter ones).
+#: behind under CPU load still gets every sample (bench/README.md: the losses of shorter ones).
 STATE_STREAM_QOS = Qos("reliable", "volatile", 100_000)
 #: The control-rate copies: a reader (the controller) needs the newest; 10 covers a burst of
 #: re-publications of a waiting tick.

@@ -1,4 +1,5 @@
-"""The executor the package's nodes and tools spin with, and how a spinning node stops.
+"""The executor the package's nodes and tools spin with, a callback group no executor runs, and
+how a spinning node stops.
 
 rclpy's ``EventsExecutor`` (``rclpy.experimental`` in Jazzy) takes a message for a fraction of the
 ``SingleThreadedExecutor``'s Python round trip, which matters for the 250 Hz topics the
