@@ -35,7 +35,7 @@ from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.simulation import ArmSimulator
 from ddarm_idic.core.trajectory import CirclePath
 from ddarm_idic.bag.files import BAG_VERSION, check_output_path, jazzy_typestore, storage_plugin
-from ddarm_idic.contract import topics as T
+from ddarm_idic.contract import topics as contract
 
 NS = 1_000_000_000
 _INF = QosTime(sec=9223372036, nsec=854775807)
@@ -163,10 +163,11 @@ def write_core_bag(
         header=Header(stamp=Time(sec=start_ns // NS, nanosec=start_ns % NS), frame_id=arm.base_frame),
         joint_names=["ee"], points=points), "trajectory_msgs/msg/MultiDOFJointTrajectory"))
 
-    recorded = (T.JOINT_STATES, T.WRENCH, T.COMMANDS, T.REFERENCE, T.TASK_ERROR, T.NULL_VELOCITY,
-                T.NULL_VELOCITY_REFERENCE, T.MANIPULABILITY, T.CONTACT_FORCE, T.CLOCK)
+    c = contract
+    recorded = (c.JOINT_STATES, c.WRENCH, c.COMMANDS, c.REFERENCE, c.TASK_ERROR, c.NULL_VELOCITY,
+                c.NULL_VELOCITY_REFERENCE, c.MANIPULABILITY, c.CONTACT_FORCE, c.CLOCK)
     # (name, type, latched): the offered QoS written is volatile but for the path's
-    topics = [(t.name, t.type, t is T.REFERENCE) for t in recorded]
+    topics = [(t.name, t.type, t is contract.REFERENCE) for t in recorded]
     writers, conns = [], []
     for out, storage in outputs.items():
         w = Writer(check_output_path(out), version=BAG_VERSION, storage_plugin=storage_plugin(storage))
@@ -183,28 +184,28 @@ def write_core_bag(
             w.write(c[topic], stamp, data)
 
     try:
-        write(T.REFERENCE.name, 0, reference)
+        write(contract.REFERENCE.name, 0, reference)
         ticks = int(round((start_delay + duration) * control_rate))
         k = 0
         for tick in range(ticks + 1):
             t_ns = k * dt_ns
             # the tick state (the simulator publishes it, then /clock, then waits)
             _publish_state(write, wrench, js, arm, sim, frame_id, t_ns)
-            write(T.CLOCK.name, t_ns, clock(t_ns))
+            write(contract.CLOCK.name, t_ns, clock(t_ns))
             if tick == ticks:
                 break
             x_d, dx_d, ddx_d = path.sample((t_ns - start_ns) / NS)
             out = controller.compute(sim.q, sim.dq, sim.force, TaskReference(x_d, dx_d, ddx_d))
-            write(T.COMMANDS.name, t_ns, array(out.tau))
+            write(contract.COMMANDS.name, t_ns, array(out.tau))
             e3 = np.zeros(3)
             e3[arm.task_axes] = out.e
-            write(T.TASK_ERROR.name, t_ns, error.make(t_ns, e3))
-            write(T.NULL_VELOCITY.name, t_ns, array(out.dx_N))
-            write(T.NULL_VELOCITY_REFERENCE.name, t_ns, array(out.dx_Nd))
-            write(T.MANIPULABILITY.name, t_ns, scalar(out.manipulability))
+            write(contract.TASK_ERROR.name, t_ns, error.make(t_ns, e3))
+            write(contract.NULL_VELOCITY.name, t_ns, array(out.dx_N))
+            write(contract.NULL_VELOCITY_REFERENCE.name, t_ns, array(out.dx_Nd))
+            write(contract.MANIPULABILITY.name, t_ns, scalar(out.manipulability))
             f3 = np.zeros(3)
             f3[arm.task_axes] = out.f
-            write(T.CONTACT_FORCE.name, t_ns, contact.make(t_ns, f3))
+            write(contract.CONTACT_FORCE.name, t_ns, contact.make(t_ns, f3))
             sim.set_torque(out.tau)
             for i in range(substeps):
                 sim.step()
@@ -222,8 +223,8 @@ def _publish_state(write, wrench, js, arm, sim, frame_id, t_ns):
     f3 = np.zeros(3)
     f3[arm.task_axes] = sim.force
     f_frame = frame_rotation(arm, sim.q, frame_id).T @ f3  # base -> sensor frame
-    write(T.WRENCH.name, t_ns, wrench.make(t_ns, f_frame))
-    write(T.JOINT_STATES.name, t_ns, js.make(t_ns, np.concatenate((sim.q, sim.dq, sim.tau))))
+    write(contract.WRENCH.name, t_ns, wrench.make(t_ns, f_frame))
+    write(contract.JOINT_STATES.name, t_ns, js.make(t_ns, np.concatenate((sim.q, sim.dq, sim.tau))))
 
 
 def main(argv=None) -> int:
