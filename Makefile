@@ -8,7 +8,7 @@ OUT ?= output/demo
 # is set; bringup keeps discovery on this host unless ROS_AUTOMATIC_DISCOVERY_RANGE is set.
 DEMO_ROS_DOMAIN_ID ?= $(or $(ROS_DOMAIN_ID),77)
 
-.PHONY: setup test demo bench lock clean
+.PHONY: setup test test-realtime demo bench lock clean
 
 setup: $(STAMP)
 
@@ -25,6 +25,10 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 
 test: $(STAMP)
 	$(PY) -m pytest -ra
+
+# The wall-clock figures (real-time pacing, latency, real-time tracking bounds): on an idle machine.
+test-realtime: $(STAMP)
+	$(PY) -m pytest -ra -m realtime
 
 # The paper scenario recorded to $(OUT)/bag (MCAP), then Fig. 3 and metrics.json from the bag.
 # The recorder never overwrites a bag: the previous demo's bag is removed first.

@@ -113,6 +113,10 @@ def executable(name: str) -> str:
     )
 
 
+#: how long a node may take to exit after SIGINT before it is killed (bringup waits as long)
+STOP_TIMEOUT_S = 60.0
+
+
 class NodeProcesses:
     """Starts node executables and makes sure none outlives the test."""
 
@@ -139,7 +143,11 @@ class NodeProcesses:
     def log_text(proc) -> str:
         return Path(proc.log_path).read_text(errors="replace")
 
-    def stop(self, proc, sig=signal.SIGINT, timeout=10.0):
+    def stop(self, proc, sig=signal.SIGINT, timeout=None):
+        """Signal ``proc``'s group and wait for it: SIGKILL (a non-zero return code, a red
+        ``nodes.stop(p) == 0``) only after ``STOP_TIMEOUT_S``, a failure bound, not a speed
+        check: under load nodes were seen taking more than 3 s to exit."""
+        timeout = STOP_TIMEOUT_S if timeout is None else timeout
         if proc.poll() is None:
             try:
                 os.killpg(proc.pid, sig)
@@ -187,3 +195,16 @@ def context():
     rclpy.init(args=[], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
     yield ctx
     ctx.try_shutdown()
+
+
+def pytest_terminal_summary(terminalreporter):
+    """Every skipped check, with its reason, under a heading of its own at the end of the run:
+    a check this machine cannot make (a tmpfs mount refused to a non-root user, no git checkout)
+    is reported as not made, not folded into a count."""
+    skipped = terminalreporter.stats.get("skipped", [])
+    if not skipped:
+        return
+    terminalreporter.section(f"{len(skipped)} check(s) NOT made on this machine", sep="!")
+    for report in skipped:
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        terminalreporter.write_line(f"{report.nodeid}: {reason}")

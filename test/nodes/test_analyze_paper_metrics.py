@@ -6,6 +6,7 @@ nodes publish.  Expected values are derived here without the analysis code: the 
 bag, the path's wall crossing from the reference alone.
 """
 
+import dataclasses
 import json
 import subprocess
 
@@ -113,8 +114,32 @@ def test_run_figures_and_counts(analysed):
     names = ["fig3.png"] + [f"fig3{k}_{n}.png" for k, n in zip(
         "abcdef", ["position", "velocity", "null_velocity", "manipulability", "torque",
                    "contact_force"])]
+    # the same figures with every data series NaN (axes, labels, legend, contact shading only):
+    # a figure whose lines are missing has no more ink than these
+    blank = figures_without_data(bag, out.parent / "blank")
     for name in names:
         image = mpimg.imread(out / name)
         assert image.shape[0] > 300 and image.shape[1] > 600, name
-        ink = (image[..., :3].mean(axis=2) < 0.9).mean()
-        assert ink > 0.01, f"{name} looks blank"
+        extra = ink(image) - ink(mpimg.imread(blank / name))
+        assert extra > 0.005, f"{name}: {extra:.4f} of the pixels more ink than without its data"
+
+
+def ink(image) -> float:
+    return float((image[..., :3].mean(axis=2) < 0.9).mean())
+
+
+def figures_without_data(bag, out):
+    """Fig. 3 drawn by the analysis's own figure code from the bag's signals with every plotted
+    series replaced by NaN (the time axes kept)."""
+    from ddarm_idic.analysis.figures import write_figures
+    from ddarm_idic.analysis.run_metrics import recompute
+    from ddarm_idic.bag.reading import read_run
+    from ddarm_idic.core.model import load_arm_model
+
+    arm = load_arm_model()
+    sig = recompute(read_run(bag, arm.joint_names, progress=False), arm)
+    nan = {name: np.full_like(getattr(sig, name), np.nan) for name in (
+        "x", "dx", "x_d", "dx_d", "dx_N", "dx_Nd", "manipulability", "tau", "f", "wrench_base")}
+    out.mkdir()
+    write_figures(dataclasses.replace(sig, **nan), out)
+    return out

@@ -6,7 +6,6 @@ import time
 
 import numpy as np
 
-from conftest import wait_until
 from test_controller_harness import Q0, FakeArm, expected_controller
 from ddarm_idic.core.control_law import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
@@ -24,13 +23,20 @@ def test_hold_point_recaptured_after_a_stale_period(nodes, ros_env):
         core = expected_controller()
         zero2 = np.zeros(2)
         stamp = time.time_ns()
-        for k in range(5):  # at rest at Q0: holding x(Q0)
-            arm.publish_state(stamp + k * 10_000_000, Q0, np.zeros(3))
+        at_q0 = [stamp + k * 10_000_000 for k in range(5)]
+        for state_stamp in at_q0:  # at rest at Q0: holding x(Q0)
+            arm.publish_state(state_stamp, Q0, np.zeros(3))
             arm.spin_for(0.01)
-        assert arm.spin_until(lambda: len(arm.stamped) >= 5, 5.0)
-        np.testing.assert_allclose(arm.stamped[-1][1], 0.0, atol=1e-9)  # at the hold point, at rest
+        assert arm.spin_until(lambda: at_q0[-1] in [t for t, _ in arm.stamped], 5.0)
+        last = [t for t, _ in arm.stamped].index(at_q0[-1])
+        np.testing.assert_allclose(arm.stamped[last][1], 0.0, atol=1e-9)  # at the hold point, at rest
         core.compute(Q0, np.zeros(3), zero2, TaskReference(end_effector_position(core.arm, Q0), zero2, zero2), False)
-        assert wait_until(lambda: "commanding the safe command" in nodes.log_text(ctl), 10.0)
+        # the stale period after the last state: a safe command (stamped with the controller's
+        # clock, not a state's stamp) after that state's command; a stall during the first states
+        # can make an earlier stale period, which does not count
+        assert arm.spin_until(lambda: any(t not in at_q0 for t, _ in arm.stamped[last + 1:]), 10.0), \
+            nodes.log_text(ctl)
+        assert "commanding the safe command" in nodes.log_text(ctl)
 
         # the arm was moved to Q1 meanwhile (at rest): the hold is re-captured there; the stream
         # goes on (no second stale period) and then the arm moves

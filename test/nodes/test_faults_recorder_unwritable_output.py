@@ -4,7 +4,8 @@ the recording with an error (exit != 0) and closes a readable bag with what was 
 sqlite3: the recorder keeps 2 MiB reserved for the close).
 
 The tests run as root here, so chmod would not stop writes: they use pseudo file systems and
-small tmpfs mounts (skipped where mounting is not permitted)."""
+small tmpfs mounts; where mounting is not permitted (a non-root CI user) they are skipped and the
+run ends with a section that names them (conftest.pytest_terminal_summary)."""
 
 import signal
 import subprocess

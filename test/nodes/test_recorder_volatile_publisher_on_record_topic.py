@@ -7,6 +7,7 @@ import time
 
 import yaml
 from geometry_msgs.msg import Vector3Stamped
+from rclpy.duration import Duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 
@@ -39,7 +40,8 @@ def test_volatile_publisher_of_a_record_topic_is_recorded(nodes, ros_env, tmp_pa
         first_after = sent + 1
         for _ in range(50):
             publish()
-        assert publisher.wait_for_all_acked()
+        # a finite bound: without one a recorder that never acknowledges hangs the suite
+        assert publisher.wait_for_all_acked(Duration(seconds=60.0)), nodes.log_text(rec)
         assert nodes.stop(rec, timeout=60) == 0
 
     stamps = []

@@ -310,7 +310,7 @@ def test_every_process_gets_the_discovery_profile_unless_the_user_chose(launch_f
     profile = {"FASTRTPS_DEFAULT_PROFILES_FILE": f"{SHARE}/config/fastdds_discovery.xml"}
     play = Play(launch_file, record="/tmp/bag", mode=mode)
     open_gate(play)
-    assert len(play.started) == 5 if mode == "realtime" else 4
+    assert len(play.started) == (5 if mode == "realtime" else 4)
     assert all(p.additional_env == profile for p in play.started)
     for variable, value in [("FASTDDS_DEFAULT_PROFILES_FILE", "/home/me/mine.xml"),
                             ("RMW_IMPLEMENTATION", "rmw_cyclonedds_cpp"),
@@ -318,6 +318,7 @@ def test_every_process_gets_the_discovery_profile_unless_the_user_chose(launch_f
         with monkeypatch.context() as m:
             m.setenv(variable, value)
             play = Play(launch_file, mode=mode)
+            assert play.started, variable
             assert [p.additional_env for p in play.started] == [{}] * len(play.started), variable
 
 

@@ -6,6 +6,7 @@ fallback for bytes that are not little-endian CDR.
 """
 
 import math
+import struct
 
 import pytest
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
@@ -45,9 +46,31 @@ def test_metrics_from_serialized_messages_equal_those_from_objects():
     assert raw.errors[2] == (2 * 10**9 + 8_000_000, pytest.approx(1e-5))  # |(6e-6, -8e-6)|
 
 
+def big_endian_cdr(sec: int, nanosec: int, frame_id: str, doubles) -> bytes:
+    """A Header-then-float64s message in big-endian CDR, encoded here by hand (rclpy writes only
+    little endian): encapsulation 0x0000, stamp, frame_id (length with its NUL), the doubles
+    aligned to 8 bytes from the start of the body."""
+    name = frame_id.encode() + b"\x00"
+    body = struct.pack(">iII", sec, nanosec, len(name)) + name
+    body += b"\x00" * (-len(body) % 8)
+    return b"\x00\x00\x00\x00" + body + struct.pack(f">{len(doubles)}d", *doubles)
+
+
 def test_other_encodings_are_deserialized():
     v = Vector3Stamped()
-    v.header.stamp.sec = 7
-    v.vector.z = 2.0
-    big_endian_marker = b"\x00\x00" + serialize_message(v)[2:]  # CDR big endian: not parsed by hand
-    assert stamped_doubles(big_endian_marker, 3) is None
+    v.header.frame_id, v.header.stamp.sec, v.header.stamp.nanosec = "base", 7, 250_000_000
+    v.vector.x, v.vector.y, v.vector.z = 3.0, -4.0, 12.0
+    w = WrenchStamped()
+    w.header = v.header
+    w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = 60.0, 0.0, -80.0
+    w.wrench.torque.x = 9.0
+    error_raw = big_endian_cdr(7, 250_000_000, "base", (3.0, -4.0, 12.0))
+    force_raw = big_endian_cdr(7, 250_000_000, "base", (60.0, 0.0, -80.0, 9.0, 0.0, 0.0))
+    assert stamped_doubles(error_raw, 3) is None  # not parsed by hand: the fallback decodes it
+    raw, objects = Metrics(), Metrics()
+    raw.on_error_raw(error_raw)
+    raw.on_force_raw(force_raw)
+    objects.on_error(v)
+    objects.on_force(w)
+    assert raw.errors == objects.errors == [(7_250_000_000, 13.0)]
+    assert raw.forces == objects.forces == [(7_250_000_000, 100.0)]

@@ -14,6 +14,7 @@ from conftest import wait_until
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy_peer import RosPeer
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 NS = 1_000_000_000
@@ -25,6 +26,9 @@ SETTLE_S = 0.3  # s after the end of a join before the tracking bound applies
 # The peer's subscription matches the controller's publisher a moment after the controller
 # starts ticking, so the first ticks can be missed: ticks are counted from here on.
 COUNTED_FROM_S = 1.0
+#: free motion the tracking bound is checked over: at least this many ticks (0.5 s at 250 Hz)
+MIN_TRACKED_TICKS = 125
+PATH_S = 6.0  # the default path's duration (one turn, back to its start point)
 
 
 def stamp_ns(msg):
@@ -82,19 +86,36 @@ def test_nodes_with_their_defaults_run_the_paper_scenario(nodes, ros_env):
             nodes.log_text(controller)[-3000:] + nodes.log_text(simulator)[-2000:])
         with lock:
             ticks = sorted(set(errors))
+        moving = [e for t, e in ticks if followed_from <= t <= target]
+        if len(moving) < MIN_TRACKED_TICKS:
+            # a join that ends near the wall leaves too little free motion to measure: once the
+            # turn is over (the arm back at the start point), the path is restarted; the
+            # controller has it before it starts, so it is tracked from its start time
+            end = path_start + int((PATH_S + SETTLE_S) * NS)
+            assert wait_until(lambda: errors and errors[-1][0] >= end, timeout=600.0, interval=0.2)
+            count = len(references)
+            response = peer.call(Trigger, "/trajectory/start", Trigger.Request())
+            assert response is not None and response.success, response
+            assert wait_until(lambda: len(references) > count, timeout=60.0)
+            restart = stamp_ns(references[-1])
+            assert restart > end - int(SETTLE_S * NS), (restart, end)
+            target = restart + int(MOVING_S * NS)
+            assert wait_until(followed, timeout=600.0, interval=0.2), nodes.log_text(controller)[-3000:]
+            with lock:
+                ticks = sorted(set(errors))
+            moving = [e for t, e in ticks if restart + int(COUNTED_FROM_S * NS) <= t <= target]
     for proc in (trajectory, simulator, controller):
         assert proc.poll() is None, nodes.log_text(proc)[-3000:]
 
     # the controller's ticks are the simulator's 250 Hz ticks on the sim-time line from 0
     stamps = [t for t, _ in ticks]
     assert all(t % (NS // 250) == 0 for t in stamps), stamps[:10]
-    counted = [t for t in stamps if path_start + int(COUNTED_FROM_S * NS) <= t <= target]
+    counted = [t for t in stamps if path_start + int(COUNTED_FROM_S * NS) <= t <= path_start + int(MOVING_S * NS)]
     assert len(counted) >= 0.95 * (MOVING_S - COUNTED_FROM_S) * 250, (len(counted), stamps[:3])
-    # the circle is tracked: the path moves 33 cm along the arc in this time, |e| stays below 0.1 mm
-    # (the paper scenario's 0.013 mm; a controller holding still would be centimetres off)
     if join:  # no jump: while joining, the target starts at the arm and approaches the path
         joining = [e for t, e in ticks if joined_at <= t <= min(followed_from, path_start + int(FREE_S * NS))]
         assert max(joining) < max(2e-3, 0.25 * float(distance_mm) * 1e-3), (max(joining), distance_mm)
-    moving = [e for t, e in ticks if followed_from <= t <= target]
-    if moving:  # a join that ends after the wall leaves no free motion to measure
-        assert max(moving) < 1e-4, max(moving)
+    # the circle is tracked: the path moves 33 cm along the arc in this time, |e| stays below 0.1 mm
+    # (the paper scenario's 0.013 mm; a controller holding still would be centimetres off)
+    assert len(moving) >= MIN_TRACKED_TICKS, (len(moving), followed_from, target)
+    assert max(moving) < 1e-4, max(moving)

@@ -6,6 +6,7 @@ DDARM_IDIC_DISCOVERY_PROFILE=0.  The file must be one Fast DDS parses: a partici
 with it prints no XML error, while a broken copy does (so the check can fail).
 """
 
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -70,6 +71,9 @@ PARTICIPANT = ("import rclpy; rclpy.init(); node = rclpy.create_node('profile_ch
                "print('node', node.get_name()); node.destroy_node(); rclpy.shutdown()")
 
 
+ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
 def participant_output(ros_env, profile):
     env = dict(ros_env, **{PROFILE_VARIABLE: str(profile)})
     env.pop("FASTDDS_DEFAULT_PROFILES_FILE", None)
@@ -77,11 +81,20 @@ def participant_output(ros_env, profile):
     return done.returncode, done.stdout + done.stderr
 
 
+def xml_parser_errors(output: str) -> list:
+    """Fast DDS's XML parser errors in a process's output (colour codes removed); other Fast DDS
+    errors (an SHM transport line under load) are not the parser's."""
+    plain = ANSI.sub("", output)
+    return [line for line in plain.splitlines() if "[XMLPARSER Error]" in line]
+
+
 def test_fast_dds_parses_it(ros_env, tmp_path):
     code, output = participant_output(ros_env, profile_path())
     assert code == 0 and "node profile_check" in output, output
-    assert "XMLPARSER" not in output and "rror" not in output, output
+    assert not xml_parser_errors(output), output
     broken = tmp_path / "broken.xml"
     broken.write_text(profile_path().read_text().replace("<count>10</count>", "<count>ten</count>"))
     code, output = participant_output(ros_env, broken)
-    assert "XMLPARSER" in output or "rror" in output, output
+    errors = xml_parser_errors(output)
+    assert any("<count>" in line for line in errors), output
+    assert any(f"Error parsing '{broken}'" in line for line in errors), output

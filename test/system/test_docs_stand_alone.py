@@ -15,12 +15,16 @@ LINK = re.compile(r"\]\(([^)\s]+)\)")
 
 
 def tracked_files():
-    try:
-        out = subprocess.run(["git", "-C", str(REPO), "ls-files", "-z"], capture_output=True,
-                             text=True, timeout=60, check=True).stdout
-    except (OSError, subprocess.CalledProcessError):
+    if not (REPO / ".git").exists():
         pytest.skip("not a git checkout (an installed copy): nothing to scan")
-    return [REPO / name for name in out.split("\0") if name]
+    # safe.directory: a checkout owned by another user (a container's bind mount) is still read;
+    # any other git failure fails the test instead of skipping it
+    done = subprocess.run(["git", "-c", f"safe.directory={REPO}", "-C", str(REPO), "ls-files", "-z"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    files = [REPO / name for name in done.stdout.split("\0") if name]
+    assert files, "git ls-files listed nothing"
+    return files
 
 
 def markdown_files():

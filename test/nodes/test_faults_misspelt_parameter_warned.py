@@ -1,7 +1,10 @@
 """A params file with a misspelt parameter name: every node warns at start-up naming it (and
 nothing else), and starts anyway with its defaults for that parameter."""
 
+import yaml
+
 from conftest import CONFIG, wait_until
+from rclpy_peer import RosPeer
 
 MISSPELT = {
     "simulator": "wall_stifness",
@@ -9,9 +12,12 @@ MISSPELT = {
     "trajectory": "raduis",
     "recorder": "report_perod",
 }
+#: the parameter each misspelling meant: it keeps the value of the params file (here the default)
+MEANT = {"simulator": "wall_stiffness", "idic_controller": "Kd", "trajectory": "radius",
+         "recorder": "report_period"}
 
 
-def test_misspelt_names_are_reported(nodes, tmp_path):
+def test_misspelt_names_are_reported(nodes, ros_env, tmp_path):
     # edited as text: a YAML round trip would unquote task_axes: ["x", "y"] (y is a bool)
     lines, section = [], None
     for line in CONFIG.read_text().splitlines():
@@ -36,3 +42,10 @@ def test_misspelt_names_are_reported(nodes, tmp_path):
         assert procs[node].poll() is None, nodes.log_text(procs[node])
         warnings = [line for line in nodes.log_text(procs[node]).splitlines() if "unknown parameter" in line]
         assert len(warnings) == 1 and "WARN" in warnings[0], warnings
+    config = yaml.safe_load(CONFIG.read_text())
+    with RosPeer(ros_env) as peer:
+        for node, name in MISSPELT.items():
+            (meant,) = peer.get_parameters(node, [MEANT[node]])
+            assert meant == config[node]["ros__parameters"][MEANT[node]], (node, meant)
+            # not declared (the override is not taken): get_parameters answers nothing for it
+            assert peer.get_parameters(node, [name]) == [], (node, name)
