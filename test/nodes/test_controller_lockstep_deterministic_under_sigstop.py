@@ -1,6 +1,6 @@
 """Lockstep is a pure function of sim time: the same run (simulator, controller, trajectory, into
 contact with a near wall) once undisturbed and once with the simulator and the controller frozen
-(SIGSTOP ... SIGCONT) for seconds at random moments gives a bit-identical command stream, compared
+(SIGSTOP ... SIGCONT) for seconds at random ticks gives a bit-identical command stream, compared
 tick by tick by the stamps of /idic/command.  No wall-clock watchdog, timeout or re-send may change
 which torque is applied at which step (before this was so, a frozen controller came back to a
 stale-state zero command that the waiting simulator took for its tick, and a tick whose wrench
@@ -54,10 +54,14 @@ def run(nodes, ros_env, tag, freezes=0, seed=0):
         if freezes:
             rng = random.Random(seed)
 
+            # at random ticks of the run (not wall-clock moments: on a fast machine the run was
+            # over before the second freeze), for a random wall-clock while
+            ticks = int(DURATION * 1e9) // PERIOD_NS
+            points = sorted(rng.sample(range(25, ticks - 60), freezes))
+
             def freezer():
-                wait_until(lambda: len(commands) > 20, 60.0)
-                for _ in range(freezes):
-                    time.sleep(rng.uniform(0.2, 1.5))
+                for point in points:
+                    wait_until(lambda: len(commands) >= point or sim.poll() is not None, 300.0)
                     if sim.poll() is not None:
                         return
                     targets = rng.choice([[sim], [ctl], [sim, ctl]])

@@ -38,7 +38,10 @@ def test_full_stretch_gives_bounded_finite_torques(nodes, ros_env):
         assert wait_until(lambda: state_sub.get_publisher_count() > 0, timeout=60.0), nodes.log_text(sim)
         traj = nodes.start("trajectory", "-p", "center:=[0.8, 0.0]", "-p", "radius:=0.3",
                            "-p", "start_angle:=3.4", "-p", "duration:=2.0", "-p", "start_delay:=0.1")
-        ctl = nodes.start("idic_controller")
+        # the stretch needs the path: without wait_for_reference a controller that got the
+        # simulator's states before the reference (discovery under load) ran the whole 3 s
+        # holding the start (r = 0.38 m)
+        ctl = nodes.start("idic_controller", "-p", "wait_for_reference:=true")
         # a generous bound: 3 s of sim took over 120 s of wall with both cores loaded
         assert wait_until(lambda: sim.poll() is not None, timeout=600.0), nodes.log_text(sim)
         assert sim.returncode == 0, nodes.log_text(sim)
