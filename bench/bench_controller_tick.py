@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from bench.common import summary, write_result
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.scenario import ScenarioConfig, panda_scenario, run_scenario, task_reference

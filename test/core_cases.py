@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.dynamics import mass_matrix
 from ddarm_idic.core.kinematics import jacobian
 from ddarm_idic.core.model import load_arm_model

@@ -26,7 +26,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from conftest import CONFIG
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.model import load_arm_model

@@ -43,7 +43,7 @@ from ddarm_idic.core.decomposition import (
 )
 from ddarm_idic.core.kinematics import force_in_task_axes, frame_rotation, jacobian_partial_derivatives
 from ddarm_idic.core.laws import null_velocity_error_h
-from ddarm_idic.core.manipulability import manipulability, manipulability_gradient_from
+from ddarm_idic.core.objectives.manipulability import manipulability, manipulability_gradient_from
 from ddarm_idic.core.null_reference import null_velocity_reference_from
 from ddarm_idic.core.model import AXIS_INDEX, ArmModel, ModelError
 from ddarm_idic.core.objectives import OBJECTIVES, objective_gradient

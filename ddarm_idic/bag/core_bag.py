@@ -26,11 +26,10 @@ from rosbags.rosbag2 import Writer
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from ddarm_idic.core.contact import Wall
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.initial import initial_configuration
 from ddarm_idic.core.kinematics import frame_rotation
-from ddarm_idic.core.laws import LAWS, check_law
+from ddarm_idic.core.laws import LAWS, ImpedanceGains, TaskReference, check_law
 from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.simulation import ArmSimulator
 from ddarm_idic.core.trajectory import CirclePath

@@ -151,7 +151,7 @@ def comparison_metrics(run: ComparisonRun) -> dict:
 def null_velocity_errors(arm, q: np.ndarray, dq: np.ndarray, kappa: float) -> np.ndarray:
     """||q_h' - q_hd'||_H at every sample (rows of q, q')."""
     from ddarm_idic.core.kinematics import jacobian_partial_derivatives
-    from ddarm_idic.core.manipulability import manipulability_gradient_from
+    from ddarm_idic.core.objectives.manipulability import manipulability_gradient_from
     from ddarm_idic.core.terms import robot_terms
 
     out = np.empty(len(q))

@@ -1,7 +1,7 @@
 """The IDIC quantities of one tick (W = H), computed with as few calls as possible.
 
 Same mathematics as :func:`ddarm_idic.core.decomposition.decompose` plus the null
-references of :mod:`ddarm_idic.core.manipulability`, arranged for speed at 250 Hz:
+references of :mod:`ddarm_idic.core.null_reference`, arranged for speed at 250 Hz:
 one Pinocchio pass for H, n, x and the 6 x n frame Jacobian J6; one for the Coriolis
 matrix (H'); J' and dJ/dq_i from J6 by the serial-chain formulas of
 :mod:`ddarm_idic.core.chain_derivatives`; one frame Jacobian at q + s q' for g'.
@@ -29,7 +29,7 @@ The task rows may include orientation rows (J' from the chain formulas for omega
 The lines are written once, in :func:`idic_terms_arrays`, with the helpers of
 :mod:`ddarm_idic.core.small_linalg`: compiled by numba when it is importable (and not
 disabled with ``DDARM_IDIC_NO_JIT=1``), else numpy.  The controller runs it and the
-control law in one compiled call (:func:`ddarm_idic.core.controller.idic_tick_arrays`).
+control law in one compiled call (:func:`ddarm_idic.core.laws.idic.idic_tick_arrays`).
 A J J^T, H or Lambda_N that is not positive definite (a singular arm) raises
 ``numpy.linalg.LinAlgError``.
 """
@@ -242,7 +242,7 @@ class IdicTerms:
     def compute(self, q, dq, previous_V, kappa, secondary_task=True):
         """(ets, x, manipulability, x_Nd', x_Nd'') at (q, q').
 
-        ``ets`` holds the fields :func:`ddarm_idic.core.control_law.idic_torque` reads.
+        ``ets`` holds the fields :func:`ddarm_idic.core.laws.idic.idic_torque` reads.
         """
         x, J, H, n_torque, Lambda, V, dV, dx, dx_N, h, h_N, Lambda_N, m_value, dx_Nd, ddx_Nd = (
             idic_terms_arrays(

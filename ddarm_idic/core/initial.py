@@ -18,9 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from .kinematics import end_effector_pose, end_effector_position, jacobian, jacobian_partial_derivatives
-from .manipulability import manipulability_gradient_from
 from .model import ArmModel
 from .objectives import objective_gradient
+from .objectives.manipulability import manipulability_gradient_from
 from .task import task_error
 
 #: Seed of the iteration: an elbow configuration that reaches (0.2, 0) with the

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from .control_law import TaskReference, idic_torque
+from .laws import TaskReference, idic_torque
 from .controller import IdicController
 from .idic_terms import IdicTerms
 from .kinematics import end_effector_pose, end_effector_position

@@ -20,9 +20,9 @@ import numpy as np
 from .decomposition import null_inertia, null_space_basis
 from .dynamics import mass_matrix
 from .kinematics import jacobian, jacobian_partial_derivatives
-from .manipulability import manipulability_gradient_from
 from .model import ArmModel
 from .objectives import objective_gradient
+from .objectives.manipulability import manipulability_gradient_from
 
 DIRECTIONAL_STEP = 1e-5  # rad, |s q'| for the central difference of x_Nd'
 

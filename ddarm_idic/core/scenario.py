@@ -24,10 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .contact import ContactPlane, Wall
-from .control_law import ImpedanceGains, TaskReference
 from .controller import IdicController
-from .laws import DEFAULT_LAW
 from .initial import DEFAULT_SEED, initial_configuration
+from .laws import DEFAULT_LAW, ImpedanceGains, TaskReference
 from .model import ArmModel
 from .simulation import ArmSimulator
 from .trajectory import CirclePath, SpatialCircle

@@ -37,11 +37,13 @@ from pathlib import Path
 import numpy as np
 
 NO_JIT_ENV = "DDARM_IDIC_NO_JIT"
-# Modules of ddarm_idic.core with compiled functions.  numba's cache checks only the file
-# a function is defined in, not the files of the functions it calls; keying the cache
-# directory on the text of all of these makes any change to one recompile them all.
+# Modules of ddarm_idic.core with compiled functions (paths below core/, without .py).  numba's
+# cache checks only the file a function is defined in, not the files of the functions it
+# calls; keying the cache directory on the text of all of these makes any change to one
+# recompile them all.
 COMPILED_MODULES = (
-    "small_linalg", "chain_derivatives", "task", "objectives", "idic_terms", "control_law", "controller",
+    "small_linalg", "chain_derivatives", "task", "objectives/__init__", "objectives/joint_range",
+    "objectives/joint_centre", "objectives/joint_limits", "idic_terms", "laws/idic",
 )
 
 

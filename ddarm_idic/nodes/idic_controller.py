@@ -57,7 +57,7 @@ from std_msgs.msg import Float64, Float64MultiArray, String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS
 from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes

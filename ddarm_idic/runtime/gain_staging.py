@@ -5,7 +5,7 @@ plain functions ``value -> None | reason`` (the node's set-parameters callback c
 them and rejects with the reason); accepted values are :meth:`GainStaging.stage`\\ d
 and :meth:`GainStaging.take`\\ n by the next tick as one dict, so a tick never sees
 half of a multi-parameter change.  :func:`gains_with` builds the new
-:class:`~ddarm_idic.core.control_law.ImpedanceGains` from the old ones and the
+:class:`~ddarm_idic.core.laws.ImpedanceGains` from the old ones and the
 staged values.
 
 ROS-free: plain values in.
@@ -18,7 +18,7 @@ import threading
 
 import numpy as np
 
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.laws import ImpedanceGains
 
 #: Sanity bound on the eigenvalues of Bd and Kd (N s/m, N/m) and on beta_N, kappa.
 MAX_GAIN = 1e9

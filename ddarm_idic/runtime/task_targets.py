@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_pose, end_effector_position, jacobian, LWA
 from ddarm_idic.core.task import task_error
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from conftest import wait_until
 from test_controller_harness import Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 Q1 = Q0 + np.array([0.1, -0.08, 0.05])

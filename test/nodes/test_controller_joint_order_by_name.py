@@ -3,7 +3,7 @@
 import numpy as np
 
 from test_controller_harness import DQ0, JOINTS, PERIOD_NS, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from conftest import wait_until
 from test_controller_harness import DQ0, NO_JOIN, PERIOD_NS, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.trajectory import CirclePath
 

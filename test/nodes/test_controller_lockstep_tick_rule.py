@@ -6,7 +6,7 @@ wrench of its own stamp (a non-zero one: the command is the core's with that for
 import numpy as np
 
 from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller, hold_torque
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.runtime.tick_rules import RESEND_AFTER
 

@@ -8,7 +8,7 @@ from geometry_msgs.msg import WrenchStamped
 
 from conftest import wait_until
 from test_controller_harness import DQ0, PERIOD_NS, Q0, RELIABLE, FakeArm, expected_controller, hold_torque
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 

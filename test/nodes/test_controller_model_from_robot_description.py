@@ -9,7 +9,7 @@ from std_msgs.msg import String
 
 from conftest import wait_until
 from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, controller_config
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.model import default_urdf_path, load_arm_model

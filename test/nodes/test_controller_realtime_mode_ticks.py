@@ -9,7 +9,7 @@ import numpy as np
 
 from conftest import wait_until
 from test_controller_harness import DQ0, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.runtime.latency import StatePredictor
 

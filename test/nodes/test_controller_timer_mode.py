@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 from test_controller_harness import DQ0, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 QB = Q0 + np.array([0.05, -0.04, 0.02])

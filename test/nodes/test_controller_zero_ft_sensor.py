@@ -10,7 +10,7 @@ import numpy as np
 from std_srvs.srv import Trigger
 
 from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 BIAS = np.array([5.0, -3.0, 2.0])  # in ee_link: what the sensor reads with nothing touching

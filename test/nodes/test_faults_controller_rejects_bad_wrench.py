@@ -13,7 +13,7 @@ from geometry_msgs.msg import WrenchStamped
 
 from conftest import wait_until
 from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller, set_stamp
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 MAX_AGE_NS = 50_000_000  # the stale timeout: max(10 control periods, stale_timeout_min 0.05 s)

@@ -7,7 +7,7 @@ import numpy as np
 
 from conftest import wait_until
 from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 

@@ -6,7 +6,7 @@ switched off at runtime; fuzzed values are rejected (test_faults_controller_para
 import numpy as np
 
 from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 Q1 = Q0 + np.array([0.15, -0.1, 0.1])  # away from the hold point: a large torque

@@ -17,7 +17,7 @@ taken as a time difference of x_Nd'(q(t)) along the closed-loop motion.
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import (
+from ddarm_idic.core.laws import (
     ImpedanceGains,
     extended_impedance_torque,
     idic_torque,

@@ -27,7 +27,7 @@ f_E = [f; 0]) and tau = J_E^T f_Ec = J^T f_c + J_N^T f_N (eq. 14).  Checked:
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import (
+from ddarm_idic.core.laws import (
     ImpedanceGains,
     extended_impedance_torque,
     idic_torque,

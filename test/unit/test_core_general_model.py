@@ -10,7 +10,7 @@ closed-loop identities at an instant, and one full controller tick.
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference, idic_torque
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference, idic_torque
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.decomposition import (
     decompose,

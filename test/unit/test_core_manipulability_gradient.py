@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ddarm_idic.core.kinematics import jacobian
-from ddarm_idic.core.manipulability import manipulability, manipulability_gradient
+from ddarm_idic.core.objectives.manipulability import manipulability, manipulability_gradient
 from core_cases import ARM, random_configurations
 
 EPS = 1e-6

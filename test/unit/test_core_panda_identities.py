@@ -10,7 +10,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference, extended_impedance_torque
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference, extended_impedance_torque
 from ddarm_idic.core.decomposition import (
     decompose,
     extended_inertia,

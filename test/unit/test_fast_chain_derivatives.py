@@ -11,7 +11,7 @@ import pytest
 
 from ddarm_idic.core.chain_derivatives import supports_chain_formula
 from ddarm_idic.core.kinematics import LWA, jacobian, jacobian_time_derivative
-from ddarm_idic.core.manipulability import manipulability
+from ddarm_idic.core.objectives.manipulability import manipulability
 from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.small_linalg import IMPLEMENTATIONS
 from fast_arms import PLANAR4, SPATIAL6, load_chain, well_conditioned_states

@@ -14,11 +14,11 @@ central in the reference; the two are compared in test_fast_idic_terms_generic_s
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.decomposition import decompose
 from ddarm_idic.core.idic_terms import IdicTerms
-from ddarm_idic.core.manipulability import manipulability, manipulability_gradient
+from ddarm_idic.core.objectives.manipulability import manipulability, manipulability_gradient
 from ddarm_idic.core.null_reference import (
     null_acceleration_reference,
     null_velocity_reference_from,

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.model import load_arm_model
 
@@ -31,7 +31,7 @@ TICKS = """
 import json, sys
 import numpy as np
 from ddarm_idic.core import small_linalg
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.model import load_arm_model
 

@@ -11,10 +11,10 @@ with a central difference, hence its looser bound.
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.laws import ImpedanceGains
 from ddarm_idic.core.decomposition import decompose
 from ddarm_idic.core.idic_terms import IdicTerms
-from ddarm_idic.core.manipulability import manipulability, manipulability_gradient
+from ddarm_idic.core.objectives.manipulability import manipulability, manipulability_gradient
 from ddarm_idic.core.null_reference import (
     null_acceleration_reference,
     null_velocity_reference_from,

@@ -12,11 +12,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference, extended_impedance_torque
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference, extended_impedance_torque
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.decomposition import decompose
 from ddarm_idic.core.idic_terms import IdicTerms
-from ddarm_idic.core.manipulability import manipulability
+from ddarm_idic.core.objectives.manipulability import manipulability
 from ddarm_idic.core.null_reference import (
     null_acceleration_reference,
     null_velocity_reference_from,

@@ -6,7 +6,7 @@ The paper's arm stretched out (q = 0) has rank-1 J: J J^T is not positive defini
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.idic_terms import IdicTerms
 from ddarm_idic.core.model import load_arm_model

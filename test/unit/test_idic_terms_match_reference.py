@@ -7,10 +7,10 @@ identity tests check; this test pins the fast path used by the controller to it.
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference, idic_torque
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference, idic_torque
 from ddarm_idic.core.decomposition import decompose
 from ddarm_idic.core.idic_terms import IdicTerms
-from ddarm_idic.core.manipulability import manipulability, manipulability_gradient
+from ddarm_idic.core.objectives.manipulability import manipulability, manipulability_gradient
 from ddarm_idic.core.null_reference import (
     null_acceleration_reference,
     null_velocity_reference_from,

@@ -15,7 +15,7 @@ import pytest
 from ddarm_idic.core.dynamics import mass_matrix
 from ddarm_idic.core.kinematics import jacobian
 from ddarm_idic.core.laws import null_velocity_error_h
-from ddarm_idic.core.manipulability import manipulability_gradient
+from ddarm_idic.core.objectives.manipulability import manipulability_gradient
 from core_cases import ARM, random_states
 
 KAPPA = 100.0

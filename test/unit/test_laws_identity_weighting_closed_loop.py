@@ -16,11 +16,11 @@ weighting="identity", gives the same torque bit for bit.
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.laws import ImpedanceGains
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.dynamics import forward_dynamics, mass_matrix
 from ddarm_idic.core.kinematics import jacobian, task_drift
-from ddarm_idic.core.manipulability import manipulability_gradient
+from ddarm_idic.core.objectives.manipulability import manipulability_gradient
 from core_cases import ARM, random_cases
 
 GAINS = ImpedanceGains()

@@ -12,7 +12,7 @@ At random states, built independently of the law module:
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.laws import ImpedanceGains
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.dynamics import forward_dynamics, mass_matrix, nonlinear_torque
 from ddarm_idic.core.kinematics import jacobian, task_drift

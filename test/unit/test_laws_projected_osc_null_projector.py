@@ -16,12 +16,12 @@ Independent of the law module's own algebra, at random non-singular states:
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.laws import ImpedanceGains
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.dynamics import forward_dynamics, mass_matrix, nonlinear_torque
 from ddarm_idic.core.kinematics import jacobian, task_drift
 from ddarm_idic.core.laws import dynamically_consistent_inverse, null_torque_projector
-from ddarm_idic.core.manipulability import manipulability_gradient
+from ddarm_idic.core.objectives.manipulability import manipulability_gradient
 from core_cases import ARM, random_cases
 
 GAINS = ImpedanceGains()

@@ -9,7 +9,7 @@ warm-up loop) moves between W = H and W = I and back to the W = H law chosen bef
 import numpy as np
 import pytest
 
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.laws import ImpedanceGains
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.laws import LAWS
 from ddarm_idic.core.scenario import ScenarioConfig, run_scenario

@@ -6,7 +6,7 @@ safe command."""
 
 import numpy as np
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.model import load_arm_model

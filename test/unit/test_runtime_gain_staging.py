@@ -6,7 +6,7 @@ import threading
 
 import numpy as np
 
-from ddarm_idic.core.control_law import ImpedanceGains
+from ddarm_idic.core.laws import ImpedanceGains
 from ddarm_idic.runtime.gain_staging import (
     GainStaging, finite_list_check, gain_matrix, gains_with, per_joint_check,
 )

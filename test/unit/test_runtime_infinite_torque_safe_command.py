@@ -4,7 +4,7 @@ command.  The state: q' ~ 1e154 rad/s, finite, whose C(q, q') q' overflows."""
 
 import numpy as np
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.model import load_arm_model

@@ -1,15 +1,14 @@
-"""Secondary task (paper section 5): the manipulability m(q) = sqrt(det(J J^T)) and its gradient.
-
-The null velocity reference built from it (or from another objective) is in
-:mod:`.null_reference`.
+"""The paper's secondary objective (section 5): the manipulability m(q) = sqrt(det(J J^T)) and
+its gradient (reference functions; the compiled tick's are in :mod:`..chain_derivatives`).
+Equations: docs/equations.md.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import jacobian, jacobian_partial_derivatives
-from .model import ArmModel
+from ..kinematics import jacobian, jacobian_partial_derivatives
+from ..model import ArmModel
 
 
 def manipulability(J: np.ndarray) -> float:
