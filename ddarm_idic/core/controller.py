@@ -8,7 +8,7 @@ motion (:func:`ddarm_idic.core.decomposition.null_space_basis`).  Equations: doc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -111,6 +111,7 @@ class IdicController:
             orientation=self._orientation,
             paper_form=(not self._orientation and basis == "euclidean"
                         and objective == "manipulability"),
+            no_force=np.zeros(arm.m),
         )
 
     def _check_law_fits(self, law: str):
@@ -164,16 +165,39 @@ class IdicController:
         With ``secondary_task=False`` the null reference is x_Nd' = x_Nd'' = 0: the
         null motion is only damped (B_N = beta_N Lambda_N), as when holding a pose.
         A task with orientation rows needs ``reference.rotation`` (R_d).
+        ``reference.force`` (f_d, optional): the contact force to exert, task rows like f;
+        ValueError unless m finite numbers.
         """
         R_d = reference.rotation
         if R_d is None:
             if self._orientation:
                 raise ValueError("the task has orientation rows: the reference needs a rotation")
             R_d = NO_ROTATION
+        if reference.force is not None:
+            reference = self._with_checked_force(reference)
         tau, x, dx, e, de, dx_N, dx_Nd, V, m_value, rotation = self._tick(
             self._setup, q, dq, self.previous_V, f, reference, R_d, self.gains, secondary_task)
         self.previous_V = V
         return self._output(tau, x, dx, e, de, dx_N, dx_Nd, m_value, f, rotation)
+
+    def _with_checked_force(self, reference: TaskReference) -> TaskReference:
+        """``reference`` with f_d as a float array of the m task rows; ValueError when f_d is
+        not m finite numbers."""
+        m = self.arm.m
+        try:
+            f_d = np.ascontiguousarray(reference.force, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"the force reference must be {m} numbers, got {reference.force!r}") from None
+        if f_d.shape != (m,):
+            raise ValueError(
+                f"the force reference must have {m} values (task rows "
+                f"{self.arm.task_axes.tolist()}), got shape {f_d.shape}")
+        if not np.all(np.isfinite(f_d)):
+            raise ValueError(f"the force reference must be finite, got {f_d.tolist()}")
+        if not f_d.flags.writeable:  # a read-only array is another type to the compiled tick
+            f_d = f_d.copy()
+        return reference if f_d is reference.force else replace(reference, force=f_d)
 
     def _output(self, tau, x, dx, e, de, dx_N, dx_Nd, m_value, f, rotation=None) -> ControlOutput:
         limits = self.torque_limits

@@ -12,11 +12,12 @@ from .interface import ImpedanceGains, TaskReference
 
 
 def task_force(Lambda, h, x, dx, reference: TaskReference, f, gains: ImpedanceGains) -> np.ndarray:
-    """F = Lambda (x_d'' - h) + B_d e' + K_d e + (1 - alpha) f: the braces of eq. (28) plus its
-    force term, so that tau_P = J^T F."""
+    """F = Lambda (x_d'' - h) + B_d e' + K_d e + (1 - alpha) f + alpha f_d: the braces of eq. (28)
+    plus its force terms, so that tau_P = J^T F (f_d = ``reference.force``, None: 0)."""
     e = reference.x - x
     de = reference.dx - dx
-    return Lambda @ (reference.ddx - h) + gains.Bd @ de + gains.Kd @ e + (1.0 - gains.alpha) * f
+    F = Lambda @ (reference.ddx - h) + gains.Bd @ de + gains.Kd @ e + (1.0 - gains.alpha) * f
+    return F if reference.force is None else F + gains.alpha * np.asarray(reference.force, float)
 
 
 def dynamically_consistent_inverse(J: np.ndarray, H: np.ndarray) -> np.ndarray:

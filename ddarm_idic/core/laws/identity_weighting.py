@@ -35,11 +35,11 @@ def extended_impedance_torque(
 ) -> Torques:
     """General extended impedance law for any metric W, eq. (23) with M_Ed = Lambda_E.
 
-    f_Ec = Lambda_E (x_Ed'' - h_E) + B_Ed e_E' + K_Ed e + (1 - alpha) f_E + J_E^-T n,
+    f_Ec = Lambda_E (x_Ed'' - h_E) + B_Ed e_E' + K_Ed e + (1 - alpha) f_E + alpha f_Ed + J_E^-T n,
     B_Ed = diag(B_d, beta_N Lambda_N), K_Ed = [K_d; 0], f_E = [f; 0] (eqs. 19, 21),
-    tau = J_E^T f_Ec (eq. 14).  tau_P is the task row block mapped by J^T,
-    tau_N the null block mapped by J_N^T.  ``e``: the task error when it is not
-    reference.x - x (orientation rows).
+    f_Ed = [f_d; 0] (f_d = ``reference.force``, None: 0), tau = J_E^T f_Ec (eq. 14).
+    tau_P is the task row block mapped by J^T, tau_N the null block mapped by J_N^T.
+    ``e``: the task error when it is not reference.x - x (orientation rows).
     """
     m = ets.J.shape[0]
     J_E_inv = extended_jacobian_inverse(ets.J_W_pinv, ets.V)
@@ -52,6 +52,8 @@ def extended_impedance_torque(
     h_E = np.concatenate((ets.h, ets.h_N))
     inertial = Lambda_E @ (ddx_Ed - h_E)
     f_c = inertial[:m] + gains.Bd @ de + gains.Kd @ e + (1.0 - gains.alpha) * f
+    if reference.force is not None:
+        f_c = f_c + gains.alpha * np.asarray(reference.force, float)
     f_N = inertial[m:] + gains.beta_N * (ets.Lambda_N @ de_N)
     tau_P = ets.J.T @ f_c
     tau_N = ets.J_N.T @ f_N

@@ -1,4 +1,5 @@
-"""The inertially decoupled impedance controller (IDIC, W = H): eqs. (24), (28), (29).
+"""The inertially decoupled impedance controller (IDIC, W = H): eqs. (24), (28), (29), with the
+desired contact force f_d (+ alpha J^T f_d in tau_P).
 
 :func:`idic_torque` is the reference on a decomposition (``ExtendedTaskSpace``);
 :func:`idic_tick_arrays` the compiled tick the controller runs (the terms of
@@ -29,19 +30,21 @@ def idic_torque(
 ) -> Torques:
     """Inertially decoupled impedance controller (W = H), eqs. (24), (28), (29).
 
-    tau_P = J^T {Lambda [x_d'' - h] + B_d e' + K_d e} + (1 - alpha) J^T f      (28)
+    tau_P = J^T {Lambda [x_d'' - h] + B_d e' + K_d e} + (1 - alpha) J^T f + alpha J^T f_d  (28)
     tau_N = H V [x_Nd'' + beta_N e_N' - h_N]                                (29)
     tau   = tau_P + tau_N + n                                               (24)
 
     ``ets`` must come from :func:`decompose` with W = H (then ``ets.Lambda`` is
     (J H^-1 J^T)^-1).  With B_N = beta_N Lambda_N this equals eq. (23).
     ``e``: the task error when it is not reference.x - x (orientation rows).
+    f_d = ``reference.force`` (None: 0).
     """
     if e is None:
         e = reference.x - x
+    f_d = np.zeros(len(f)) if reference.force is None else np.asarray(reference.force, float)
     tau, tau_P, tau_N = idic_torque_from_errors(
         ets.J, ets.H, ets.V, ets.Lambda, ets.h, ets.h_N, ets.dx, ets.dx_N, ets.n,
-        e, reference.dx, reference.ddx, dx_Nd, ddx_Nd, f,
+        e, reference.dx, reference.ddx, dx_Nd, ddx_Nd, f, f_d,
         gains.Bd, gains.Kd, float(gains.alpha), float(gains.beta_N),
     )
     return Torques(tau=tau, tau_P=tau_P, tau_N=tau_N, n=ets.n)
@@ -49,8 +52,8 @@ def idic_torque(
 
 @jit
 def idic_torque_arrays(
-    J, H, V, Lambda, h, h_N, dx, dx_N, n, x, x_d, dx_d, ddx_d, dx_Nd, ddx_Nd, f, B_d, K_d, alpha,
-    beta_N,
+    J, H, V, Lambda, h, h_N, dx, dx_N, n, x, x_d, dx_d, ddx_d, dx_Nd, ddx_Nd, f, f_d, B_d, K_d,
+    alpha, beta_N,
 ):
     """The body of :func:`idic_torque` on arrays: (tau, tau_P, tau_N) of eqs. (28), (29), (24).
 
@@ -58,19 +61,22 @@ def idic_torque_arrays(
     ``mat_t_vec(A, x)`` is A^T x) so that it runs compiled by numba, or as numpy without it.
     """
     return idic_torque_from_errors(
-        J, H, V, Lambda, h, h_N, dx, dx_N, n, x_d - x, dx_d, ddx_d, dx_Nd, ddx_Nd, f, B_d, K_d,
-        alpha, beta_N,
+        J, H, V, Lambda, h, h_N, dx, dx_N, n, x_d - x, dx_d, ddx_d, dx_Nd, ddx_Nd, f, f_d, B_d,
+        K_d, alpha, beta_N,
     )
 
 
 @jit
 def idic_torque_from_errors(
-    J, H, V, Lambda, h, h_N, dx, dx_N, n, e, dx_d, ddx_d, dx_Nd, ddx_Nd, f, B_d, K_d, alpha, beta_N
+    J, H, V, Lambda, h, h_N, dx, dx_N, n, e, dx_d, ddx_d, dx_Nd, ddx_Nd, f, f_d, B_d, K_d, alpha,
+    beta_N,
 ):
-    """:func:`idic_torque_arrays` with the task error e given (any task, orientation rows too)."""
+    """:func:`idic_torque_arrays` with the task error e given (any task, orientation rows too).
+    f_d = 0 adds an exact zero last, so the torque is the one without a force reference."""
     de = dx_d - dx
     de_N = dx_Nd - dx_N
-    f_P = mat_vec(Lambda, ddx_d - h) + mat_vec(B_d, de) + mat_vec(K_d, e) + (1.0 - alpha) * f
+    f_P = (mat_vec(Lambda, ddx_d - h) + mat_vec(B_d, de) + mat_vec(K_d, e) + (1.0 - alpha) * f
+           + alpha * f_d)
     tau_P = mat_t_vec(J, f_P)  # (28)
     tau_N = mat_vec(H, mat_vec(V, ddx_Nd + beta_N * de_N - h_N))  # (29)
     return tau_P + tau_N + n, tau_P, tau_N  # (24)
@@ -79,7 +85,8 @@ def idic_torque_from_errors(
 @jit
 def idic_tick_arrays(
     M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa,
-    f, x_d, dx_d, ddx_d, B_d, K_d, alpha, beta_N, R, R_d, q, basis, objective, q_lower, q_upper,
+    f, f_d, x_d, dx_d, ddx_d, B_d, K_d, alpha, beta_N, R, R_d, q, basis, objective, q_lower,
+    q_upper,
 ):
     """One IDIC tick on arrays: :func:`.idic_terms.idic_terms_arrays` (arguments up to kappa
     from :meth:`.idic_terms.IdicTerms.pinocchio_terms`, the options from
@@ -97,7 +104,7 @@ def idic_tick_arrays(
     )
     e = task_error(axes, p, R, x_d, R_d)
     tau, _tau_P, _tau_N = idic_torque_from_errors(
-        J, H, V, Lambda, h, h_N, dx, dx_N, n_torque, e, dx_d, ddx_d, dx_Nd, ddx_Nd, f,
+        J, H, V, Lambda, h, h_N, dx, dx_N, n_torque, e, dx_d, ddx_d, dx_Nd, ddx_Nd, f, f_d,
         B_d, K_d, alpha, beta_N,
     )
     return tau, x, dx, e, dx_d - dx, dx_N, dx_Nd, V, m_value
@@ -106,7 +113,7 @@ def idic_tick_arrays(
 @jit
 def idic_tick_position_arrays(
     M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa,
-    f, x_d, dx_d, ddx_d, B_d, K_d, alpha, beta_N,
+    f, f_d, x_d, dx_d, ddx_d, B_d, K_d, alpha, beta_N,
 ):
     """:func:`idic_tick_arrays` for a task of position rows only, the Euclidean basis and the
     manipulability objective (the paper's form), with fewer arguments: a compiled call costs
@@ -119,7 +126,7 @@ def idic_tick_position_arrays(
         )
     )
     tau, _tau_P, _tau_N = idic_torque_arrays(
-        J, H, V, Lambda, h, h_N, dx, dx_N, n_torque, x, x_d, dx_d, ddx_d, dx_Nd, ddx_Nd, f,
+        J, H, V, Lambda, h, h_N, dx, dx_N, n_torque, x, x_d, dx_d, ddx_d, dx_Nd, ddx_Nd, f, f_d,
         B_d, K_d, alpha, beta_N,
     )
     return tau, x, dx, x_d - x, dx_d - dx, dx_N, dx_Nd, V, m_value
@@ -137,14 +144,15 @@ class Idic(ControlLaw):
         # mathematics as decompose + the objectives, tested equal)
         fast = setup.idic_terms
         terms = fast.pinocchio_terms(q, dq, previous_V, secondary_task)
+        f_d = setup.no_force if reference.force is None else reference.force
         if setup.paper_form:  # the same lines through the entry with fewer arguments
             return (*idic_tick_position_arrays(
-                *terms, float(gains.kappa), f, reference.x, reference.dx, reference.ddx,
+                *terms, float(gains.kappa), f, f_d, reference.x, reference.dx, reference.ddx,
                 gains.Bd, gains.Kd, float(gains.alpha), float(gains.beta_N),
             ), None)
         rotation = fast.rotation()
         return (*idic_tick_arrays(
-            *terms, float(gains.kappa), f, reference.x, reference.dx, reference.ddx,
+            *terms, float(gains.kappa), f, f_d, reference.x, reference.dx, reference.ddx,
             gains.Bd, gains.Kd, float(gains.alpha), float(gains.beta_N),
             rotation if setup.orientation else NO_ROTATION, R_d, *fast.options(q),
         ), rotation.copy() if setup.orientation else None)

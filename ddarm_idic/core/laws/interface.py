@@ -39,17 +39,22 @@ class ImpedanceGains:
 
 @dataclass
 class TaskReference:
-    """x_d, x_d', x_d'' of the task.
+    """x_d, x_d', x_d'' of the task, and the desired contact force f_d.
 
     ``dx``, ``ddx``: m-vectors, the task rows of the desired twist (v_d; omega_d) and of its
     rate (a_d; omega_d').  ``x``: the position rows of x_d (all m for a position task).
     ``rotation``: R_d (3 x 3, base frame), needed when the task has orientation rows.
+    ``force``: f_d (m-vector, N on position rows, N m on orientation rows, base frame), the
+    wrench the end-effector is to exert on the environment, in the convention of the
+    measured f (eq. 3); it enters the target impedance as alpha (f - f_d) (docs/equations.md,
+    "Desired contact force").  None: no force reference (f_d = 0).
     """
 
     x: np.ndarray
     dx: np.ndarray
     ddx: np.ndarray
     rotation: np.ndarray | None = None
+    force: np.ndarray | None = None
 
 
 @dataclass
@@ -69,7 +74,8 @@ class LawSetup:
 
     ``idic_terms``: the compiled W = H workspace of the arm; ``orientation``: the task has
     orientation rows; ``paper_form``: position rows, Euclidean basis, manipulability (the
-    paper's form, which some laws run through shorter entries).
+    paper's form, which some laws run through shorter entries); ``no_force``: f_d = 0 (m
+    zeros) for the compiled entries when the reference has no force.
     """
 
     arm: ArmModel
@@ -78,6 +84,7 @@ class LawSetup:
     objective: str
     orientation: bool
     paper_form: bool
+    no_force: np.ndarray
 
 
 class ControlLaw(ABC):
@@ -99,7 +106,8 @@ class ControlLaw(ABC):
     def tick(self, setup: LawSetup, q, dq, previous_V, f, reference: TaskReference, R_d,
              gains: ImpedanceGains, secondary_task: bool):
         """One tick at (q, q') with the measured force f (task rows), R_d the desired rotation
-        (a placeholder for a task without orientation rows).  Returns (tau, x, x', e, e', x_N',
+        (a placeholder for a task without orientation rows), f_d = ``reference.force`` (None:
+        zero; checked by the controller).  Returns (tau, x, x', e, e', x_N',
         x_Nd', V, m, R): tau before the torque limits, x_N' and x_Nd' in the law's own frame,
         V the null basis to transport to the next tick, R the end-effector rotation (None for
         a task without orientation rows)."""
