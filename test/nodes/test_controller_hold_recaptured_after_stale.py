@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 from test_controller_harness import Q0, FakeArm, expected_controller
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.kinematics import end_effector_position
 
 Q1 = Q0 + np.array([0.1, -0.08, 0.05])
