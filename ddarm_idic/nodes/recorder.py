@@ -121,6 +121,10 @@ CHECKPOINT_PERIOD_S = 1.0
 #: Bytes kept free in the bag folder (a placeholder file, deleted before the bag is closed), so
 #: that on a disk that fills up the last chunk, the summary and metadata.yaml still fit.
 RESERVE_BYTES = 2 * 1024 * 1024
+#: sqlite3: bytes of messages written since the last commit that make a commit before
+#: CHECKPOINT_PERIOD_S is up (a full disk then loses at most this much: a whole second at 25 kHz
+#: was more than a small disk held, and its failed commit took the topics' definitions with it)
+CHECKPOINT_BYTES = RESERVE_BYTES // 2
 RESERVE_NAME = ".ddarm_idic_reserve"
 INFINITE_NS = 2**63 - 1
 
@@ -329,6 +333,7 @@ class BagRecorder(Node):
         self.done = Future()
         self.writer = None
         self._batch_writer = None  # McapBatchWriter of the open MCAP writer, None: Writer.write
+        self._uncommitted = 0  # sqlite3: message bytes written since the last commit
         self.error = None
         self._busy = 0.0  # s the drain thread spent taking and writing (throughput figure)
         self._first_take = self._last_take = None  # perf_counter of the first / last batch
@@ -549,6 +554,7 @@ class BagRecorder(Node):
             record.name, record.msgtype, msgdef=msgdef, rihs01=rihs01,
             offered_qos_profiles=[bag_qos(i.qos_profile) for i in infos],
         )
+        self._checkpoint()  # sqlite3: the topic and its definition are durable before any message
         return record.connection
 
     # ------------------------------------------------------------------ hot path
@@ -582,7 +588,7 @@ class BagRecorder(Node):
                 if stopping:
                     return
                 now = time.monotonic()
-                if now >= next_checkpoint:
+                if now >= next_checkpoint or self._uncommitted >= CHECKPOINT_BYTES:
                     self._checkpoint()
                     next_checkpoint = now + CHECKPOINT_PERIOD_S
                 if now >= next_discovery:
@@ -598,6 +604,7 @@ class BagRecorder(Node):
         conn = getattr(getattr(self.writer, "storage", None), "conn", None)
         if conn is not None and conn.in_transaction:
             conn.commit()
+        self._uncommitted = 0
 
     def _take_round(self, records, takers, clock, until=None):
         """Take up to ``max_batch`` queued messages per topic and write them.
@@ -635,6 +642,7 @@ class BagRecorder(Node):
                     write = self.writer.write
                     for stamp, data in batch:
                         write(connection, stamp, data)
+                        self._uncommitted += len(data)
                 record.written += len(batch)
             if took:
                 now = time.perf_counter()
