@@ -39,8 +39,8 @@ from ddarm_idic.bag.files import (
 )
 from ddarm_idic.bag.mcap_batch import McapBatchWriter
 from ddarm_idic.bag.recording import (
-    SUMMARY_KEY, TopicRecord, bag_qos, make_reserve, recording_summary, release_reserve,
-    summary_text,
+    RESERVE_BYTES, SUMMARY_KEY, TopicRecord, bag_qos, make_reserve, recording_summary,
+    release_reserve, summary_text,
 )
 from ddarm_idic.contract import topics as T
 from ddarm_idic.contract.recorder import NODE_NAME, RECORDER_PARAMETERS
@@ -58,6 +58,10 @@ FINAL_DRAIN_S = 5.0  # s of wall time the final drain may take after a stop requ
 #: s of wall time between sqlite3 commits: rosbags keeps one transaction open until close, so a
 #: full disk or a SIGKILL would otherwise lose the whole recording, not only its last second.
 CHECKPOINT_PERIOD_S = 1.0
+#: sqlite3: bytes of messages written since the last commit that make a commit before
+#: CHECKPOINT_PERIOD_S is up (a full disk then loses at most this much: a whole second at 25 kHz
+#: was more than a small disk held, and its failed commit took the topics' definitions with it)
+CHECKPOINT_BYTES = RESERVE_BYTES // 2
 
 
 class BagRecorder(Node):
@@ -87,6 +91,7 @@ class BagRecorder(Node):
         self.writer = None
         self._batch_writer = None  # McapBatchWriter of the open MCAP writer, None: Writer.write
         self._reserve = None
+        self._uncommitted = 0  # sqlite3: message bytes written since the last commit
         self.error = None
         self._busy = 0.0  # s the drain thread spent taking and writing (throughput figure)
         self._first_take = self._last_take = None  # perf_counter of the first / last batch
@@ -251,6 +256,7 @@ class BagRecorder(Node):
             record.name, record.msgtype, msgdef=msgdef, rihs01=rihs01,
             offered_qos_profiles=[bag_qos(i.qos_profile) for i in infos],
         )
+        self._checkpoint()  # sqlite3: the topic and its definition are durable before any message
         return record.connection
 
     # ------------------------------------------------------------------ hot path
@@ -284,7 +290,7 @@ class BagRecorder(Node):
                 if stopping:
                     return
                 now = time.monotonic()
-                if now >= next_checkpoint:
+                if now >= next_checkpoint or self._uncommitted >= CHECKPOINT_BYTES:
                     self._checkpoint()
                     next_checkpoint = now + CHECKPOINT_PERIOD_S
                 if now >= next_discovery:
@@ -300,6 +306,7 @@ class BagRecorder(Node):
         conn = getattr(getattr(self.writer, "storage", None), "conn", None)
         if conn is not None and conn.in_transaction:
             conn.commit()
+        self._uncommitted = 0
 
     def _take_round(self, records, takers, clock, until=None):
         """Take up to ``max_batch`` queued messages per topic and write them.
@@ -337,6 +344,7 @@ class BagRecorder(Node):
                     write = self.writer.write
                     for stamp, data in batch:
                         write(connection, stamp, data)
+                        self._uncommitted += len(data)
                 record.written += len(batch)
             if took:
                 now = time.perf_counter()
