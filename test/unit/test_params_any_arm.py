@@ -12,7 +12,7 @@ from geometry_msgs.msg import Transform, Twist
 from ddarm_idic.core.reference import ReferenceError
 from ddarm_idic.core.robots import load_named_arm
 from ddarm_idic.ros import parameters as P
-from ddarm_idic.nodes.idic_controller import reference_from_message
+from ddarm_idic.ros.conversions import reference_from_message
 from ddarm_idic.nodes.simulator import SimulatorNode
 from ddarm_idic.runtime.parameters import controller_parameters
 

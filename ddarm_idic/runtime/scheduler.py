@@ -1,0 +1,448 @@
+"""Tick scheduling: which input becomes a control tick when, per mode (docs/nodes.md "Ticks").
+
+One class per ``mode``, all on a :class:`~ddarm_idic.runtime.controller_runtime.ControllerRuntime`
+and a port (the node's messages and publishers, :class:`Port`):
+
+* :class:`LockstepScheduler`: a tick per tick state
+  (:class:`~ddarm_idic.runtime.tick_rules.LockstepTickRule`); the tick waits for the wrench with
+  its stamp while a wrench publisher exists; with ``wait_for_reference`` the newest state is held
+  until the reference arrives; a re-publication is answered with the cached command when the rule
+  says so.  Sim time only: wall time is used for warnings, never for a decision.
+* :class:`RealtimeScheduler`: a tick on the first state at or after each period boundary
+  (:class:`~ddarm_idic.runtime.tick_rules.PeriodCrossingTickRule`), the state predicted over the
+  latency horizon; ignored states keep the driver alive; stale input gets the safe command.
+* :class:`TimerScheduler`: a tick per timer call from the newest valid state, on the node clock.
+
+The watchdog call (:meth:`Scheduler.on_watchdog`) reports wrench publishers and long waits and,
+in the real-time modes, acts on stale input (:class:`~ddarm_idic.runtime.watchdog.StaleWatchdog`).
+Status changes go to the port (:class:`~ddarm_idic.runtime.status.ControllerStatus`).  ROS-free:
+raw messages are opaque to it, the port decodes them.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Protocol
+
+from . import tick_rules
+from . import watchdog as W
+from .state_intake import peek_stamp_ns
+from .status import ControllerStatus
+
+#: Lockstep: while a tick waits for its wrench, the wrench reader is checked this often (wall).
+WRENCH_POLL = 0.0005
+#: Period (wall, steady clock) of the watchdog and graph checks in the real-time modes.
+WATCHDOG_PERIOD = 0.01
+#: Lockstep's watchdog only logs: 10 Hz is plenty (each wake-up of the process costs CPU).
+LOCKSTEP_WATCHDOG_PERIOD = 0.1
+#: Lockstep: a wait (for a state, a wrench, the reference) is reported after this much wall time.
+LOCKSTEP_WAIT_WARNING = 2.0
+#: Realtime mode: between ticks, a state counts as alive at most once per this much stamp time.
+ALIVE_STEP_NS = 1_000_000
+#: Assumed integration step (ns) for the "minus half a step" tolerance of the lockstep rule.
+INTEGRATION_STEP_NS = 40_000
+
+
+class Port(Protocol):
+    """What a scheduler asks of the node; ``raw``: a serialized message, opaque here."""
+
+    wrench_topic: str
+
+    def now_ns(self) -> int: ...  # the node clock
+    def state_stamp(self, raw) -> int | None: ...  # header stamp (None: rejected, logged)
+    def decode_state(self, raw): ...  # (names, positions, velocities) | None (logged)
+    def decode_wrench(self, raw): ...  # (frame_id, force, torque, stamp ns) | None (logged)
+    def take_state(self): ...  # timer mode: the newest raw state since the last take, or None
+    def take_wrench(self): ...  # (raw, stamp) of the newest wrench since the last take, or None
+    def wrench_publishers(self) -> int: ...
+    def command_matched(self) -> bool: ...  # a subscriber of the command is matched
+    def publish_command(self, command, stamp_ns: int): ...  # the command and its stamped record
+    def resend_command(self, command): ...  # the command again, not its record
+    def publish_outputs(self, result, stamp_ns: int): ...  # the /idic/* outputs of a tick
+    def publish_status(self, status): ...
+    def start_wrench_retry(self): ...  # call on_wrench_retry every WRENCH_POLL s ...
+    def stop_wrench_retry(self): ...  # ... until this
+
+
+class Scheduler:
+    """What the three modes share: the tick itself, the watchdog's reports, the status."""
+
+    mode = ""
+    watchdog_period = WATCHDOG_PERIOD
+    reference_wait = False
+
+    def __init__(self, runtime, port, sim_time: bool, clock=time.monotonic,
+                 perf=time.perf_counter):
+        self.rt, self.port = runtime, port
+        self.logger, self.log = runtime.logger, runtime.log
+        self.sim_time = bool(sim_time)
+        self._wall, self._perf = clock, perf
+        self.wrench_raw = self.wrench_stamp = None  # the newest wrench taken
+        self.wrench_publishers = 0
+        self.status = ControllerStatus(self.mode, self.reference_wait)
+
+    # ------------------------------------------------------------------ inputs
+
+    def _stamp(self, raw):
+        stamp = peek_stamp_ns(raw)
+        return stamp if stamp is not None else self.port.state_stamp(raw)
+
+    def _accept(self, raw):
+        """(q, dq) of a raw state, or None (rejected); the first valid one changes the status."""
+        state = self.rt.accept_state(self.port.decode_state(raw))
+        if state is not None and self.status.state_input == "none":
+            self._set_status(state_input="valid")
+        return state
+
+    def _poll_wrench(self):
+        """Take the newest wrench sample (if any came since the last look) with its stamp."""
+        taken = self.port.take_wrench()
+        if taken is not None:
+            self.wrench_raw, self.wrench_stamp = taken
+
+    def _newest_wrench(self):
+        """The newest wrench a real-time tick uses (None: no force feedback or none yet)."""
+        if not self.rt.use_force_feedback:
+            return None
+        self._poll_wrench()
+        return self.wrench_raw
+
+    def on_reference(self, reference, start_ns: int):
+        """A valid reference (start time ``start_ns``) replaces the active one."""
+        self.rt.loop.targets.set_reference(reference, start_ns)
+        self.logger.info(
+            f"reference: {len(reference.times)} points over {reference.duration:.3f} s, "
+            f"start time {start_ns * 1e-9:.6f} s")
+        self._set_status(reference="received")
+
+    # ------------------------------------------------------------------ ticks
+
+    def _tick(self, q, dq, stamp, wrench, arrival, horizon=0):
+        rt, port = self.rt, self.port
+        rt.apply_staged()
+        f = rt.force(port.decode_wrench(wrench), q, stamp) if wrench is not None else rt.zero_m
+        result = rt.loop.tick(q, dq, f, stamp, horizon)
+        port.publish_command(result.command, stamp)
+        latency = self._sent(result.command, stamp)
+        if result.out is not None:
+            port.publish_outputs(result, stamp)
+        rt.report(result, stamp, arrival, latency)
+
+    def _sent(self, command, stamp):
+        """After a tick's command is published: its latency (ns), None when not measured."""
+
+    def _restart(self, last, stamp):
+        self.rt.restart(f"state time went back ({last * 1e-9:.6f} s -> {stamp * 1e-9:.6f} s)")
+
+    # ------------------------------------------------------------------ watchdog
+
+    def on_watchdog(self):
+        """Every ``watchdog_period`` s (steady clock): reports, then :meth:`_guard`."""
+        publishers = self.port.wrench_publishers()
+        if publishers != self.wrench_publishers:
+            self.wrench_publishers = publishers
+            waits = publishers and self.mode == "lockstep" and self.rt.use_force_feedback
+            self.logger.info(
+                f"{publishers} publisher(s) on {self.port.wrench_topic}"
+                + (": lockstep ticks wait for the wrench with their stamp" if waits else ""))
+            self._set_status(wrench_publishers=publishers)
+        wall = self._wall()
+        self._report_waits(wall)
+        last = self.rt.last_state_wall
+        quiet = last is not None and wall - last >= LOCKSTEP_WAIT_WARNING
+        if quiet and (self.mode == "lockstep" or self.sim_time):
+            # sim time: a paused (or dead) simulator is not a fault, its time does not move
+            # and nothing measured on the wall clock may change the run: warn only
+            self.log("sim-time-quiet", "warn", (
+                f"no JointState for {wall - last:.1f} s (wall); on sim time "
+                "the arm waits with the simulator, nothing is commanded"))
+        self._guard()
+
+    def _report_waits(self, wall):
+        """Warnings about waits of the mode's own (lockstep: the held first tick)."""
+
+    def _guard(self):
+        """What the mode does about its input at each watchdog call (lockstep: nothing)."""
+
+    def stop(self):
+        """On Ctrl-C / SIGTERM (lockstep: nothing; the simulator waits for its own ticks)."""
+
+    def _watch_time(self) -> float:
+        """The watchdog's clock (s): steady wall time on a real arm; with use_sim_time the node
+        clock, so that a simulator that stalls (its time stands still) is not stale."""
+        if self.sim_time:
+            return self.port.now_ns() * 1e-9
+        return self._wall()
+
+    def _set_status(self, **fields):
+        if self.status.set(**fields):
+            self.port.publish_status(self.status)
+
+
+class LockstepScheduler(Scheduler):
+    """``mode: lockstep``: one tick per tick state, its wrench waited for (module docstring)."""
+
+    mode = "lockstep"
+    watchdog_period = LOCKSTEP_WATCHDOG_PERIOD
+
+    def __init__(self, runtime, port, sim_time, wait_for_reference=False, **clocks):
+        # wait_for_reference: no tick before the first valid reference; the newest state
+        # meanwhile (raw, stamp, arrival) is computed when the reference arrives
+        self.reference_wait = bool(wait_for_reference)
+        super().__init__(runtime, port, sim_time, **clocks)
+        self.rule = tick_rules.LockstepTickRule(runtime.period_ns, INTEGRATION_STEP_NS)
+        self.held, self.held_since = None, None
+        self.cached = None  # the last tick's command, for re-sends
+        self.pending = None  # the tick waiting for its wrench: (q, dq, stamp, arrival, wall)
+
+    def on_state(self, raw):
+        arrival = self._perf()
+        self.rt.stats.states += 1
+        stamp = self._stamp(raw)
+        if stamp is None:
+            return
+        self.rt.last_state_wall = self._wall()  # for a warning only
+        self._state(raw, stamp, arrival)
+
+    def _state(self, raw, stamp, arrival):
+        if self.reference_wait:  # wait_for_reference: the first tick needs the path
+            if self.held is None:
+                self.held_since = self._wall()
+            self.held = (raw, stamp, arrival)
+            return
+        rt, port, rule = self.rt, self.port, self.rule
+        decision = rule.decide(stamp)
+        if decision == tick_rules.IGNORE:
+            return
+        if decision == tick_rules.RESEND:
+            if self.cached is not None:
+                port.resend_command(self.cached)
+                rule.resent(port.command_matched())
+            return
+        state = self._accept(raw)
+        if state is None:
+            return
+        if decision == tick_rules.RESTART:
+            self._restart(rule.last, stamp)
+        elif rule.last is not None and stamp - rule.last > rt.wrench.max_age_ns:
+            # a gap in sim time (a simulator that ran periods without us): the arm moved on
+            rt.joiner.resume(after_stale=True)
+            self.logger.warn(f"no tick for {(stamp - rule.last) * 1e-9:.3f} s of state time")
+        self._cancel_pending()
+        if rt.use_force_feedback and port.wrench_publishers() > 0:
+            self._poll_wrench()
+            if self.wrench_stamp is None or self.wrench_stamp < stamp:
+                # published before the state, on another topic: it may still be on its way
+                self.pending = (state[0], state[1], stamp, arrival, self._wall())
+                rule.wait(stamp)
+                rt.stats.wrench_waits += 1
+                port.start_wrench_retry()
+                return
+            wrench = self.wrench_raw
+        else:
+            wrench = None
+        self._tick(state[0], state[1], stamp, wrench, arrival)
+
+    def on_wrench_retry(self):
+        """The tick waits for the wrench with its stamp for as long as a publisher exists."""
+        pending = self.pending
+        if pending is None:
+            self.port.stop_wrench_retry()
+            return
+        q, dq, stamp, arrival, since = pending
+        self._poll_wrench()
+        if self.wrench_stamp is not None and self.wrench_stamp >= stamp:
+            if self.wrench_stamp > stamp:
+                self.log("wrench-late", "warn", (
+                    f"no wrench stamped {stamp * 1e-9:.6f} s arrived before one stamped "
+                    f"{self.wrench_stamp * 1e-9:.6f} s; using the newer one"))
+            wrench = self.wrench_raw
+        elif self.port.wrench_publishers() == 0:
+            self.log("wrench-gone", "warn",
+                     f"the wrench publisher is gone while the tick at {stamp * 1e-9:.6f} s "
+                     "waited for its WrenchStamped: f = 0")
+            wrench = None
+        else:
+            waited = self._wall() - since
+            if waited >= LOCKSTEP_WAIT_WARNING:
+                self.log("wrench-wait", "warn", (
+                    f"the tick at {stamp * 1e-9:.6f} s has waited {waited:.1f} s (wall) for its "
+                    "WrenchStamped; still waiting (lockstep never gives up on a live publisher)"))
+            return
+        self._cancel_pending()
+        self._tick(q, dq, stamp, wrench, arrival)
+
+    def _cancel_pending(self):
+        if self.pending is not None:
+            self.pending = None
+            self.port.stop_wrench_retry()
+
+    def _sent(self, command, stamp):
+        self.cached = command
+        self.rule.done(stamp, self.port.command_matched())
+
+    def on_reference(self, reference, start_ns):
+        super().on_reference(reference, start_ns)
+        if self.reference_wait:
+            # the state that waited for the path (the simulator does not move meanwhile) ticks now
+            self.reference_wait = False
+            self._set_status(holding_for_reference=False)
+            held, self.held = self.held, None
+            if held is not None:
+                self._state(*held)
+
+    def _report_waits(self, wall):
+        if self.held is not None and wall - self.held_since >= LOCKSTEP_WAIT_WARNING:
+            self.log("reference-wait", "warn", (
+                f"the first tick (state at {self.held[1] * 1e-9:.6f} s) has waited "
+                f"{wall - self.held_since:.1f} s (wall) for /idic/reference (wait_for_reference); "
+                "still waiting"))
+
+
+class SupervisedScheduler(Scheduler):
+    """The real-time modes: stale input gets the safe command, and so does the end."""
+
+    def _accept(self, raw):
+        """A real-time mode's state: a valid one after a stale period resumes control."""
+        state = super()._accept(raw)
+        rt = self.rt
+        if state is not None and rt.watchdog.alive(self._watch_time()):
+            rt.joiner.resume(after_stale=True)
+            rt.state_period.reset()  # the silence was not a driver period
+            self.logger.info("valid JointState again: control resumed")
+            self._set_status(state_input="valid")
+        return state
+
+    def _guard(self):
+        """The safe command while the input is stale (at every check)."""
+        rt = self.rt
+        now = self._watch_time()
+        status = rt.watchdog.check(now, rt.state_period.period_ns)
+        if status not in (W.STALE, W.STILL_STALE):
+            return
+        rt.apply_staged()
+        elapsed = rt.watchdog.silence_s(now)
+        if status == W.STALE:
+            self.log("stale", "warn", (
+                f"no valid JointState for {elapsed:.3f} s (stale timeout "
+                f"{rt.watchdog.timeout_s(rt.state_period.period_ns):.3f} s): commanding the safe "
+                f"command ({rt.safe.kind})"))
+        # every check while stale: drivers that time out a command need it repeated
+        self.port.publish_command(rt.safe_command(elapsed), self.port.now_ns())
+        self._set_status(state_input="stale")
+
+    def stop(self):
+        """On Ctrl-C / SIGTERM: a real-time controller's last command is the safe one (the
+        driver keeps applying the last command it got)."""
+        rt = self.rt
+        if rt.q is None:
+            return
+        rt.apply_staged()
+        elapsed = rt.watchdog.silence_s(self._watch_time())
+        self.port.publish_command(rt.safe_command(elapsed), self.port.now_ns())
+        self.logger.info(
+            f"stopping: the last command is the safe command ({rt.safe.kind})")
+
+    def _latency(self, state_stamp):
+        """The measured state-to-command latency (ns), None on sim time (on /clock, one
+        message per tick, a latency is not measurable)."""
+        if self.sim_time:
+            return None
+        latency = self.port.now_ns() - state_stamp
+        self.rt.record_latency(latency)
+        return latency
+
+
+class RealtimeScheduler(SupervisedScheduler):
+    """``mode: realtime``: a tick on each control-period crossing of the stamps."""
+
+    mode = "realtime"
+
+    def __init__(self, runtime, port, sim_time, **clocks):
+        super().__init__(runtime, port, sim_time, **clocks)
+        self.rule = tick_rules.PeriodCrossingTickRule(runtime.period_ns)
+        self.alive_stamp = -(1 << 62)  # stamp of the last state that counted as alive
+
+    def on_state(self, raw):
+        arrival = self._perf()
+        rt = self.rt
+        rt.stats.states += 1
+        stamp = self._stamp(raw)
+        if stamp is None:
+            return
+        period, rule = rt.state_period, self.rule
+        period.count(stamp)
+        tolerance = (period.period_ns or 0) // 2
+        decision = rule.decide(stamp, tolerance)
+        if decision == tick_rules.IGNORE:
+            alive = rt.input_valid and not rt.watchdog.stale
+            if alive and stamp - self.alive_stamp >= ALIVE_STEP_NS:
+                # the driver is alive (only tick states are validated; its last one was valid):
+                # a controller that lags behind its states is not misled into a stale period
+                self.alive_stamp = stamp
+                rt.watchdog.last_alive = self._watch_time()
+            return
+        state = self._accept(raw)
+        if state is None:
+            return
+        restart = decision == tick_rules.RESTART
+        if restart:
+            self._restart(rule.last, stamp)
+        period.update(stamp)
+        rule.done(stamp, tolerance, restart)
+        wrench = self._newest_wrench()
+        horizon = (rt.latency.horizon_ns(rt.command_delay_ns, rt.period_ns)
+                   if rt.latency_compensation else 0)
+        self._tick(state[0], state[1], stamp, wrench, arrival, horizon)
+
+    def _sent(self, command, stamp):
+        return self._latency(stamp)
+
+
+class TimerScheduler(SupervisedScheduler):
+    """``mode: timer``: a ``control_rate`` timer on the node clock ticks on the newest state."""
+
+    mode = "timer"
+
+    def __init__(self, runtime, port, sim_time, **clocks):
+        super().__init__(runtime, port, sim_time, **clocks)
+        self.taken_stamp = None  # stamp of the state last taken
+
+    def _take_state(self):
+        """The newest state in the reader, validated (it counts as alive)."""
+        raw = self.port.take_state()
+        if raw is None:
+            return
+        stamp = self._stamp(raw)
+        # a state re-sent with an old stamp is not fresh: it does not count as alive
+        if stamp is not None and stamp != self.taken_stamp:
+            self.taken_stamp = stamp
+            self.rt.stats.states += 1
+            if self._accept(raw) is not None:
+                self.rt.state_period.count(stamp)
+                self.rt.state_period.update(stamp)
+
+    def on_timer(self):
+        self._take_state()
+        rt = self.rt
+        if rt.q is None or rt.watchdog.stale:
+            return
+        wrench = self._newest_wrench()
+        self._tick(rt.q, rt.dq, self.port.now_ns(), wrench, self._perf())
+
+    def _sent(self, command, stamp):
+        return self._latency(self.taken_stamp)  # the state the tick used, not the tick time
+
+    def _guard(self):
+        self._take_state()  # a state waiting in the reader is not a stale input
+        super()._guard()
+
+
+SCHEDULERS = {cls.mode: cls for cls in (LockstepScheduler, RealtimeScheduler, TimerScheduler)}
+
+
+def make_scheduler(mode, runtime, port, sim_time, wait_for_reference=False, **clocks):
+    """The scheduler of ``mode``; ``wait_for_reference`` counts in lockstep only."""
+    if mode == "lockstep":
+        return LockstepScheduler(runtime, port, sim_time, wait_for_reference, **clocks)
+    return SCHEDULERS[mode](runtime, port, sim_time, **clocks)

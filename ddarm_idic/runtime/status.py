@@ -1,0 +1,65 @@
+"""Controller status: what the controller is doing now, in a few words (docs/nodes.md).
+
+Decides the vocabulary of the node's latched ``~/status`` (a DiagnosticStatus published on
+each change): the ``mode``; ``state_input`` ``none`` (no valid JointState yet), ``valid`` or
+``stale`` (real-time modes: the safe command is commanded); ``reference`` ``none`` or
+``received``; ``holding_for_reference`` ``true`` while a lockstep controller with
+``wait_for_reference`` holds its first tick; ``wrench_publishers`` the publishers its wrench
+reader has matched.  The level is ``warn`` while stale, else ``ok``.  Only rare events change
+it (never every tick).  ROS-free.
+"""
+
+from __future__ import annotations
+
+#: The keys of :meth:`ControllerStatus.values`, in order.
+KEYS = ("mode", "state_input", "reference", "holding_for_reference", "wrench_publishers")
+STATE_INPUTS = ("none", "valid", "stale")
+
+
+class ControllerStatus:
+    """The status fields; :meth:`set` says whether anything changed."""
+
+    def __init__(self, mode: str, holding_for_reference: bool = False):
+        self.mode = mode
+        self.state_input = "none"
+        self.reference = "none"
+        self.holding_for_reference = bool(holding_for_reference)
+        self.wrench_publishers = 0
+
+    def set(self, **fields) -> bool:
+        """Change the given fields; True when one of them has a new value."""
+        changed = False
+        for key, value in fields.items():
+            if key not in KEYS[1:]:
+                raise KeyError(f"not a status field: {key}")
+            if key == "state_input" and value not in STATE_INPUTS:
+                raise ValueError(f"state_input must be one of {STATE_INPUTS}, got {value!r}")
+            if getattr(self, key) != value:
+                setattr(self, key, value)
+                changed = True
+        return changed
+
+    @property
+    def level(self) -> str:
+        return "warn" if self.state_input == "stale" else "ok"
+
+    @property
+    def message(self) -> str:
+        if self.state_input == "stale":
+            return "input stale: commanding the safe command"
+        if self.holding_for_reference:
+            return "waiting for /idic/reference (wait_for_reference)"
+        if self.state_input == "none":
+            return "ready, waiting for the first valid JointState"
+        if self.reference == "none":
+            return "controlling: holding the end-effector until a reference arrives"
+        return "controlling: following the reference"
+
+    def values(self) -> list:
+        """[(key, text)] in KEYS order (booleans as true/false)."""
+        out = []
+        for key in KEYS:
+            value = getattr(self, key)
+            text = ("true" if value else "false") if isinstance(value, bool) else str(value)
+            out.append((key, text))
+        return out
