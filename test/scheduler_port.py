@@ -1,4 +1,4 @@
-"""Test side of runtime/scheduler.py (no tests here; imported by test/unit/test_runtime_scheduler_*).
+"""Test side of runtime/scheduler.py (no tests here; imported by the scheduler unit tests).
 
 :class:`FakePort` plays the node for a scheduler with plain numbers: a "raw" message is CDR-like
 bytes (encapsulation header, the stamp, a serial number) that the scheduler's stamp peek reads

@@ -3,7 +3,8 @@
 :class:`FakeArm` is a tiny rclpy node on the test's own ROS_DOMAIN_ID that plays the
 simulator: it publishes tick states (and wrenches, references) as the lockstep
 protocol of docs/interfaces.md does, collects what the controller publishes, and
-talks to the controller's standard parameter services.  :func:`expected_controller`
+talks to the controller's standard parameter services; it follows the controller's latched
+``~/status`` (:meth:`FakeArm.status`, :meth:`FakeArm.wait_for_status`).  :func:`expected_controller`
 builds the core IdicController with the gains of config/ddarm_idic.yaml, so a test
 computes the torque it expects independently of the node.
 """
@@ -15,6 +16,7 @@ import time
 import numpy as np
 import rclpy
 import yaml
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Transform, Twist, WrenchStamped
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -110,6 +112,11 @@ class FakeArm:
                 (msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, list(msg.effort))),
             RELIABLE,
         )
+        self.statuses = []  # the values of each /idic_controller/status received, as dicts
+        node.create_subscription(
+            DiagnosticStatus, "/idic_controller/status",
+            lambda msg: self.statuses.append({kv.key: kv.value for kv in msg.values}), LATCHED,
+        )
         self.parameters = AsyncParameterClient(node, "idic_controller")
 
     def close(self):
@@ -132,12 +139,20 @@ class FakeArm:
             self.executor.spin_once(timeout_sec=0.01)
         return bool(predicate())
 
+    def status(self) -> dict:
+        """The values of the controller's newest status ({} before the first)."""
+        return self.statuses[-1] if self.statuses else {}
+
+    def wait_for_status(self, predicate, timeout=30.0) -> bool:
+        """Until the controller's newest status satisfies ``predicate`` (a dict -> bool)."""
+        return self.spin_until(lambda: bool(self.statuses) and predicate(self.statuses[-1]), timeout)
+
     def wait_for_controller(self, timeout=60.0, log=None):
         """Until the controller's subscriptions and command publisher are matched with ours.
 
-        With ``log`` (a callable giving the controller's log text), also until the controller
-        itself reports our wrench publisher: matching is per side, and a lockstep controller
-        waits for a tick's wrench only once its reader has matched our writer.
+        With ``log`` (a callable giving the controller's log text, shown on failure), also until
+        the controller's status reports our wrench publisher: matching is per side, and a
+        lockstep controller waits for a tick's wrench only once its reader has matched our writer.
         """
         wrench = log is not None
         ok = self.spin_until(
@@ -149,8 +164,8 @@ class FakeArm:
         )
         assert ok, "the controller did not come up (subscriptions/publisher not matched)"
         if wrench:
-            seen = self.spin_until(lambda: "1 publisher(s) on /ft_sensor/wrench" in log(), timeout)
-            assert seen, "the controller never reported our wrench publisher"
+            seen = self.wait_for_status(lambda s: s.get("wrench_publishers") == "1", timeout)
+            assert seen, f"the controller never reported our wrench publisher: {self.status()}\n{log()}"
 
     # ---------------------------------------------------------------- publishing
 

@@ -105,6 +105,7 @@ CONTRACT_TOPICS = {
     "/idic/contact_force": ("geometry_msgs/msg/WrenchStamped", DurabilityPolicy.TRANSIENT_LOCAL),
     "/idic/orientation_error": ("geometry_msgs/msg/Vector3Stamped", DurabilityPolicy.TRANSIENT_LOCAL),  # pose tasks
     "/idic/command": ("sensor_msgs/msg/JointState", DurabilityPolicy.TRANSIENT_LOCAL),
+    "/idic_controller/status": ("diagnostic_msgs/msg/DiagnosticStatus", DurabilityPolicy.TRANSIENT_LOCAL),
     "/clock": ("rosgraph_msgs/msg/Clock", DurabilityPolicy.VOLATILE),
 }
 

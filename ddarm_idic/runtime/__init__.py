@@ -1,24 +1,30 @@
 """The controller's runtime, without ROS: what ``nodes/idic_controller.py`` calls.
 
 Each module is one idea, a small class with plain numbers in and decisions out, and
-its own unit tests (``test/test_runtime_*.py``).  The node declares parameters,
+its own unit tests (``test/unit/test_runtime_*.py``).  The node declares parameters,
 converts messages to arrays, calls these and publishes; docs/nodes.md maps every
 runtime rule to its class and its test.
 
-=====================  ==================================================================
-module                 decides
-=====================  ==================================================================
-``state_intake``       which JointStates can become torque (names, extra joints, lengths,
-                       finiteness); header stamps without deserializing; the state period
-``wrench_intake``      the force f of a tick (sign, bias, frame, fallback by stamp age)
-``tick_rules``         which states are ticks (lockstep rule, realtime period crossing)
-``latency``            the measured state-to-command latency, the horizon, the predicted state
-``reference_joiner``   the target: hold point, reference, or the join to it
-``watchdog``           when the real-time input is stale (missed driver periods, a floor)
-``safe_command``       zero_torque or hold (gravity compensation + joint damping)
-``command_shaper``     joints order, rate limit, the safe command never delayed
-``gain_staging``       which parameter values are valid; all applied at the next tick
-``control_loop``       one tick: prediction, target, core torque, command
-``statistics``         tick cost and latency for the exit line
-=====================  ==================================================================
+=======================  ==================================================================
+module                   decides
+=======================  ==================================================================
+``state_intake``         which JointStates can become torque (names, extra joints, lengths,
+                         finiteness); header stamps without deserializing; the state period
+``wrench_intake``        the force f of a tick (sign, bias, frame, fallback by stamp age)
+``tick_rules``           which states are ticks (lockstep rule, realtime period crossing)
+``scheduler``            per mode, when a tick happens: the lockstep wrench wait, the state held
+                         for the reference, the re-sent command; realtime and timer ticks; the
+                         watchdog's action (the safe command while stale)
+``controller_runtime``   the pieces built from the parameters; what every mode does alike (last
+                         valid state, force, staged changes, restart, safe command, tick report)
+``status``               the controller status (ready, state input, reference, wrench publishers)
+``latency``              the measured state-to-command latency, the horizon, the predicted state
+``reference_joiner``     the target: hold point, reference, or the join to it
+``watchdog``             when the real-time input is stale (missed driver periods, a floor)
+``safe_command``         zero_torque or hold (gravity compensation + joint damping)
+``command_shaper``       joints order, rate limit, the safe command never delayed
+``gain_staging``         which parameter values are valid; all applied at the next tick
+``control_loop``         one tick: prediction, target, core torque, command
+``statistics``           tick cost and latency for the exit line
+=======================  ==================================================================
 """

@@ -18,7 +18,7 @@ def test_first_tick_waits_for_the_reference(nodes, ros_env):
     arm = FakeArm(ros_env)
     try:
         arm.wait_for_controller()
-        assert wait_until(lambda: "no tick before /idic/reference arrives" in nodes.log_text(ctl), 30.0)
+        assert arm.wait_for_status(lambda s: s["holding_for_reference"] == "true", 30.0)
         core = expected_controller()
         arm.publish_state(0, Q0, DQ0)  # once: the controller keeps it
         # the controller's own report that the tick waits (after 2 s of wall time): still no command

@@ -46,12 +46,12 @@ def test_tick_waits_for_its_wrench_while_the_publisher_exists(nodes, ros_env):
         # with no publisher, ticks do not wait at all
         arm.publish_state(3 * PERIOD_NS, Q0, DQ0)
         assert arm.spin_until(lambda: len(arm.commands) == 4, 5.0)
-        # a new publisher: waiting again.  The controller logs publisher counts when its 10 ms
-        # watchdog sees them change: a new publisher created before it saw 0 would go unreported
-        # (1 -> 0 -> 1 between two checks), so the new one comes after the controller said 0
-        assert wait_until(lambda: "0 publisher(s) on /ft_sensor/wrench" in nodes.log_text(ctl), 15.0)
+        # a new publisher: waiting again.  The controller reports publisher counts (status) when
+        # its watchdog sees them change: a new publisher created before it saw 0 would go
+        # unreported (1 -> 0 -> 1 between two checks), so the new one comes after it said 0
+        assert arm.wait_for_status(lambda s: s["wrench_publishers"] == "0", 15.0), arm.status()
         arm.wrench_pub = arm.node.create_publisher(WrenchStamped, "/ft_sensor/wrench", RELIABLE)
-        assert wait_until(lambda: nodes.log_text(ctl).count("1 publisher(s) on /ft_sensor/wrench") >= 2, 30.0)
+        assert arm.wait_for_status(lambda s: s["wrench_publishers"] == "1", 30.0), arm.status()
         arm.publish_state(4 * PERIOD_NS, Q0, DQ0)
         assert arm.no_command_for(0.3)
         # neither f = 0 (no waiting, no wrench) nor the last force (40, 20) (no waiting, the

@@ -23,7 +23,8 @@ PYTHON_KEYS = {
     "numba": None,
 }
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "rcl_interfaces", "rosgraph_msgs", "sensor_msgs",
-                "geometry_msgs", "std_msgs", "trajectory_msgs", "std_srvs", "ament_index_python",
+                "geometry_msgs", "std_msgs", "trajectory_msgs", "std_srvs", "diagnostic_msgs",
+                "ament_index_python",
                 "launch", "launch_ros"}
 # not imported, but needed: `ros2 launch` itself, the Panda's URDF (a data package, found through
 # the ament index by ddarm_idic.core.robots), colcon for test_colcon_layout
