@@ -66,7 +66,7 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 CLEAN_CODES = {0, -signal.SIGINT, -signal.SIGTERM, 128 + signal.SIGINT, 128 + signal.SIGTERM}
 SUMMARY_RE = re.compile(r"\[simulator\]: summary (.*)$")
 NS = 1_000_000_000
-#: The controller's log line when it has taken a reference (idic_controller._on_reference).
+#: The controller's log line when it has taken a reference (runtime.scheduler, on_reference).
 CONTROLLER_HAS_REFERENCE = "[idic_controller]: reference: "
 #: The simulated setup's remaps of the controller's inputs (from, to): the simulator's
 #: control-rate copies (ddarm_idic.nodes.simulator.DRIVER_RATE_*_TOPIC); the launch file's
