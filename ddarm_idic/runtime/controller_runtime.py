@@ -15,10 +15,9 @@ import time
 
 import numpy as np
 
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes
-from ddarm_idic.core.laws import LAW_DESCRIPTIONS
+from ddarm_idic.core.laws import LAW_DESCRIPTIONS, ImpedanceGains, TaskReference
 
 from . import watchdog as W
 from .command_shaper import CommandShaper

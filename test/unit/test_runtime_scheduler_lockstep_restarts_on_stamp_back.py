@@ -5,7 +5,7 @@ hold point is re-captured where the arm is now, not kept from the old run's firs
 import numpy as np
 
 from scheduler_port import PERIOD_NS, Q0, make
-from ddarm_idic.core.control_law import ImpedanceGains, TaskReference
+from ddarm_idic.core.laws import ImpedanceGains, TaskReference
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_position
 
