@@ -100,6 +100,9 @@ NULL_VELOCITY_REFERENCE = Topic("/idic/null_velocity_reference", "std_msgs/msg/F
                                 RECORD_QOS, _CTL)
 MANIPULABILITY = Topic("/idic/manipulability", "std_msgs/msg/Float64", RECORD_QOS, _CTL)
 CONTACT_FORCE = Topic("/idic/contact_force", "geometry_msgs/msg/WrenchStamped", RECORD_QOS, _CTL)
+#: the controller's ~/status (this name under the default node name), latched
+CONTROLLER_STATUS = Topic("/idic_controller/status", "diagnostic_msgs/msg/DiagnosticStatus",
+                          LATCHED_QOS, _CTL)
 REFERENCE = Topic("/idic/reference", "trajectory_msgs/msg/MultiDOFJointTrajectory", LATCHED_QOS,
                   "trajectory")
 #: relative, as robot_state_publisher's
@@ -111,7 +114,8 @@ BROADCASTER_WRENCH = Topic("/force_torque_sensor_broadcaster/wrench",
 
 TOPICS = (JOINT_STATES, WRENCH, CLOCK, DRIVER_RATE_STATES, DRIVER_RATE_WRENCH, COMMANDS,
           COMMAND, TASK_ERROR, ORIENTATION_ERROR, NULL_VELOCITY, NULL_VELOCITY_REFERENCE,
-          MANIPULABILITY, CONTACT_FORCE, REFERENCE, ROBOT_DESCRIPTION, BROADCASTER_WRENCH)
+          MANIPULABILITY, CONTACT_FORCE, CONTROLLER_STATUS, REFERENCE, ROBOT_DESCRIPTION,
+          BROADCASTER_WRENCH)
 BY_NAME = {topic.name: topic for topic in TOPICS}
 
 #: The simulator's publishers, by their interface names.
