@@ -22,6 +22,7 @@ from ruckig import (
 )
 
 from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair, quaternion_rotation
 from ddarm_idic.core.task import task_rows
 
 from .pose_reference import angular_rates
@@ -43,8 +44,6 @@ NEGLIGIBLE = 1e-12
 #: While axes are brought back into their shares, what the others keep of theirs (ruckig
 #: needs a limit above 0 on an axis that has to move).
 FLOOR = 1e-3
-#: Allowed range of every limit (translation m/s.., rotation rad/s..): (low, high).
-LIMIT_RANGES = {"velocity": (1e-6, 100.0), "acceleration": (1e-6, 1e4), "jerk": (1e-6, 1e6)}
 
 
 @dataclass(frozen=True)
@@ -58,17 +57,10 @@ class StreamLimits:
 
 def check_limits(limits: StreamLimits) -> str | None:
     """None if every limit is two finite numbers within :data:`LIMIT_RANGES`, else the reason."""
-    for name, (low, high) in LIMIT_RANGES.items():
-        value = getattr(limits, name, None)
-        try:
-            pair = [float(v) for v in value]
-        except (TypeError, ValueError):
-            return f"max {name} must be two numbers (translation, rotation), got {value!r}"
-        if len(pair) != 2:
-            return f"max {name} must be two numbers (translation, rotation), got {len(pair)}"
-        for what, v in zip(("translation", "rotation"), pair):
-            if not (math.isfinite(v) and low <= v <= high):
-                return f"max {name} ({what}) must be finite and in [{low:g}, {high:g}], got {v!r}"
+    for name in LIMIT_RANGES:
+        why = check_limit_pair(name, getattr(limits, name, None))
+        if why:
+            return why
     return None
 
 
@@ -94,19 +86,6 @@ def _time(t_ns):
         return int(t_ns), None
     except (TypeError, ValueError, OverflowError):
         return None, f"time must be an integer number of ns, got {t_ns!r}"
-
-
-def quaternion_rotation(quaternion, tolerance: float = UNIT_TOLERANCE):
-    """(R, None) of a quaternion given as x, y, z, w with | |q| - 1 | <= tolerance (normalised),
-    or (None, reason)."""
-    q, why = _vector(quaternion, 4, "quaternion (x, y, z, w)")
-    if why:
-        return None, why
-    norm = math.hypot(*q)
-    if not abs(norm - 1.0) <= tolerance:
-        return None, f"quaternion (x, y, z, w) is not unit: |q| = {norm:.6g}"
-    x, y, z, w = q / norm
-    return np.asarray(pin.Quaternion(w, x, y, z).toRotationMatrix(), dtype=float), None
 
 
 def limit_shares(directions, size, least=0.0) -> np.ndarray:
@@ -259,7 +238,7 @@ class TargetStream:
             return why or why_q
         R = None
         if self.orientation:  # a planar or position task never reads the quaternion's norm
-            R, why = quaternion_rotation(q)
+            R, why = quaternion_rotation(q, UNIT_TOLERANCE)
             if why:
                 return "target " + why
         self._goal = ("pose", p[self.position_axes].copy(), R)

@@ -21,7 +21,7 @@ def test_twist_stream_then_silence():
     s = run(stream, 600, events)
     v, a, j = peaks(s, slice(0, 3))
     assert v <= V * (1 + 1e-6) and a <= A * (1 + 1e-6) and j <= J * (1 + 1e-6)
-    w, dw, ddw = peaks(s, slice(3, 6))
+    w, dw, _ = peaks(s, slice(3, 6))
     assert w <= 0.6 * (1 + 1e-6) and dw <= LIMITS.acceleration[1] * (1 + 1e-6)
     # the commanded twist, clipped: reached and held while the stream lasts
     clipped = linear * V / np.linalg.norm(linear)
@@ -40,7 +40,7 @@ def test_twist_stream_then_silence():
             for k in range(100, 200)]
     assert np.allclose(step, 0.6 * DT, atol=1e-12)
     # silence: still moving until the timeout (no twist for 0.1 s), then stopping at once
-    timeout_tick = last + int(round(0.1 / DT)) + 1  # the first tick more than 0.1 s later
+    timeout_tick = last + round(0.1 / DT) + 1  # the first tick more than 0.1 s later
     assert np.allclose(s["dx"][timeout_tick - 1, :3], clipped, atol=1e-12)
     assert np.linalg.norm(s["dx"][timeout_tick + 1, :3]) < V
     # at rest within the time a jerk-limited stop from 0.5 m/s takes: v/A + A/J = 0.35 s
