@@ -22,6 +22,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>
@@ -36,6 +37,9 @@
   <exec_depend>example-robot-data</exec_depend>
   <!-- rosbags is not packaged for Debian/Ubuntu; this key installs it with pip -->
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- ruckig (the online trajectory generator of the streamed targets and the path of poses)
+       has no rosdep key for its Python module (the ROS package ruckig is the C++ library
+       only): pip install ruckig==0.19.4 (requirements.txt) -->
   <!-- numba is optional (rosdep key python3-numba): it compiles the controller tick (about
        25 us per tick; without it numpy, about 150 us, well inside the 4 ms period). Tested
        with numba 0.68.1 from PyPI, not with the distribution's: pip install numba==0.68.1 -->

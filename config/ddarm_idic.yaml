@@ -91,6 +91,11 @@ trajectory:
     clockwise: false
     start_delay: 0.5               # s from (re)start to the path's start time
     sample_rate: 250.0             # Hz of the points in /idic/reference
+    path: circle                   # circle | poses (path_poses); a nav_msgs/Path on ~/path replaces either
+    path_poses: []                 # path: poses: x y z qx qy qz qw per pose, base frame
+    path_max_velocity: [0.2, 0.8]  # path of poses: translation m/s, rotation rad/s
+    path_max_acceleration: [1.0, 3.0]  # m/s^2, rad/s^2
+    path_max_jerk: [10.0, 30.0]    # m/s^3, rad/s^3
 
 recorder:
   ros__parameters:

@@ -1,4 +1,5 @@
-"""`trajectory`: publishes the paper's quintic circle (section 5) on ``/idic/reference``.
+"""`trajectory`: publishes the paper's quintic circle (section 5), or a path of poses, on
+``/idic/reference``.
 
 The path is :class:`ddarm_idic.core.trajectory.CirclePath` (``center`` of 2 values: the
 paper's planar circle, z = 0) or :class:`ddarm_idic.core.trajectory.SpatialCircle`
@@ -21,6 +22,12 @@ a controller started later still gets the current path.
 * A parameter change (validated; rejected values keep the old ones) re-publishes
   the path with the new shape and the same start time; ``start_delay`` takes effect
   at the next (re)start.
+* ``path: poses``: :class:`ddarm_idic.core.pose_path.PosePath` through ``path_poses``
+  (x y z qx qy qz qw each) under ``path_max_velocity`` / ``_acceleration`` / ``_jerk``, its
+  points every 1 / ``sample_rate`` s and at every pose.  A nav_msgs/Path on ``~/path`` (in
+  ``frame_id``) replaces the published path, started at now + ``start_delay``, until ``path``
+  or ``path_poses`` is set again; a bad one is rejected with a logged reason
+  (docs/nodes.md#trajectory).
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ import numpy as np
 import pinocchio as pin
 import rclpy
 from geometry_msgs.msg import Transform, Twist
+from nav_msgs.msg import Path
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.task import Future
@@ -41,6 +49,7 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
+from ddarm_idic.core.pose_path import PathError, PosePath, check_limit_pair, poses_from_flat
 from ddarm_idic.core.trajectory import CirclePath, SpatialCircle
 from ddarm_idic.ros.executors import make_executor
 from ddarm_idic.ros import parameters as P
@@ -53,6 +62,8 @@ REFERENCE_QOS = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 MAX_POINTS = 100_000  # ~3 s to build in Python; 400 s of path at 250 Hz
+PATH_QOS = QoSProfile(depth=1)  # RELIABLE, VOLATILE: matches any publisher of a Path
+PATH_LIMITS = ("path_max_velocity", "path_max_acceleration", "path_max_jerk")
 
 
 def sample_times_ns(duration: float, sample_rate: float) -> list:
@@ -66,17 +77,22 @@ def sample_times_ns(duration: float, sample_rate: float) -> list:
 
 
 def trajectory_message(path, sample_rate: float, start_ns: int, frame_id: str, orientation=None):
-    """The MultiDOFJointTrajectory of ``path`` (a CirclePath or SpatialCircle) starting at
-    ``start_ns``; ``orientation``: what gives R_d, omega_d, omega_d' (``sample_orientation``;
-    default: a SpatialCircle path's own, else the identity at rest)."""
-    if orientation is None and isinstance(path, SpatialCircle):
+    """The MultiDOFJointTrajectory of ``path`` (a CirclePath, SpatialCircle or PosePath)
+    starting at ``start_ns``; ``orientation``: what gives R_d, omega_d, omega_d'
+    (``sample_orientation``; default: a SpatialCircle's or PosePath's own, else the identity
+    at rest).  A PosePath has a point at every pose too (its ``knot_times_ns``)."""
+    if orientation is None and isinstance(path, (SpatialCircle, PosePath)):
         orientation = path
     msg = MultiDOFJointTrajectory()
     P.set_stamp(msg.header.stamp, start_ns)
     msg.header.frame_id = frame_id
     msg.joint_names = ["ee"]
     points = []
-    for t_ns in sample_times_ns(path.duration, sample_rate):
+    times = sample_times_ns(path.duration, sample_rate)
+    knots = getattr(path, "knot_times_ns", None)
+    if knots is not None:
+        times = sorted(set(times[:-1]) | set(knots))  # the last time: the last knot itself
+    for t_ns in times:
         x, dx, ddx = path.sample(t_ns * 1e-9)
         transform = Transform()
         transform.translation.x = float(x[0])
@@ -160,6 +176,18 @@ class TrajectoryNode(Node):
           floating_point_range=P.float_range(0.0, 1e5))
         d(self, "sample_rate", 250.0, "Hz of the points in /idic/reference",
           floating_point_range=P.float_range(1e-3, 1e5))
+        d(self, "path", "circle", "what is published: circle (the circle above) | poses "
+          "(path_poses); a nav_msgs/Path on ~/path replaces either until path or path_poses "
+          "is set again")
+        d(self, "path_poses", [], "path: poses: x y z qx qy qz qw per pose (base frame, unit "
+          "quaternions, no two consecutive alike), passed through at rest one after the other")
+        d(self, "path_max_velocity", [0.2, 0.8], "path of poses: speed limits, translation "
+          "(m/s) and rotation (rad/s), each in [1e-6, 100]")
+        d(self, "path_max_acceleration", [1.0, 3.0], "path of poses: acceleration limits "
+          "(m/s^2, rad/s^2), each in [1e-6, 1e4]")
+        d(self, "path_max_jerk", [10.0, 30.0], "path of poses: jerk limits (m/s^3, rad/s^3), "
+          "each in [1e-6, 1e6]")
+        self._message_poses = None  # the poses of the last ~/path taken, while it is followed
         self.validation = P.ParameterValidation(
             self,
             {
@@ -175,6 +203,11 @@ class TrajectoryNode(Node):
                 "start_angle": P.in_range(-1000.0, 1000.0),
                 "start_delay": P.non_negative,
                 "sample_rate": P.positive,
+                "path": P.one_of(("circle", "poses")),
+                "path_poses": _flat_poses,
+                "path_max_velocity": lambda v: check_limit_pair("velocity", v),
+                "path_max_acceleration": lambda v: check_limit_pair("acceleration", v),
+                "path_max_jerk": lambda v: check_limit_pair("jerk", v),
             },
             cross_check=self._cross_check,
             on_applied=self._on_applied,
@@ -188,6 +221,7 @@ class TrajectoryNode(Node):
         self.start_ns = None  # path start time, None until the first (re)start
         self.publisher = self.create_publisher(MultiDOFJointTrajectory, "/idic/reference", REFERENCE_QOS)
         self.service = self.create_service(Trigger, "/trajectory/start", self._on_start)
+        self.path_sub = self.create_subscription(Path, "~/path", self._on_path, PATH_QOS)
         self._clock_sub = None
         if self.get_parameter("use_sim_time").value:
             # TimeSource updates the clock from /clock too; this one only notices the first message
@@ -200,8 +234,21 @@ class TrajectoryNode(Node):
 
     # ------------------------------------------------------------------ path
 
-    @staticmethod
-    def _cross_check(values):
+    def _cross_check(self, values):
+        if values["path"] == "poses" and not len(values["path_poses"]):
+            return "path: poses needs path_poses (x y z qx qy qz qw per pose)"
+        # the path of poses of the parameters and a ~/path being followed, with these values
+        for name, poses in (("path_poses", values["path_poses"]), ("~/path", self._message_poses)):
+            if poses is None or not len(poses):
+                continue
+            try:
+                path = _pose_path(poses_from_flat(poses) if name == "path_poses" else poses, values)
+            except PathError as exc:
+                return f"{name}: {exc}"
+            count = path.duration * values["sample_rate"]
+            if count > MAX_POINTS:
+                return (f"{name}: the path takes {path.duration:g} s, {count:g} points at "
+                        f"sample_rate exceed {MAX_POINTS}: raise its limits or lower sample_rate")
         if len(values["center"]) == 2 and (list(values["normal"]) != [0.0, 0.0, 1.0]
                                            or list(values["zero_direction"]) != [1.0, 0.0, 0.0]):
             return ("a planar circle (center of 2 values) turns about +z from +x: give center 3 "
@@ -210,7 +257,7 @@ class TrajectoryNode(Node):
         if np.linalg.norm(np.cross(n, u)) <= 1e-9 * np.linalg.norm(n) * np.linalg.norm(u) + 1e-300:
             return "zero_direction must not be parallel to normal"
         count = values["duration"] * values["sample_rate"]
-        if count > MAX_POINTS:
+        if values["path"] == "circle" and count > MAX_POINTS:
             return (
                 f"duration * sample_rate = {count:g} points exceeds {MAX_POINTS}; "
                 "lower sample_rate"
@@ -220,6 +267,12 @@ class TrajectoryNode(Node):
     def _path(self):
         """The path, and what gives its orientation (None: the identity, as the planar circle's)."""
         get = lambda name: self.get_parameter(name).value  # noqa: E731
+        if self._message_poses is not None or get("path") == "poses":
+            poses = self._message_poses
+            if poses is None:
+                poses = poses_from_flat(get("path_poses"))
+            path = _pose_path(poses, {name: get(name) for name in PATH_LIMITS})
+            return path, path
         center = tuple(float(c) for c in get("center"))
         direction = -1.0 if get("clockwise") else 1.0
         start = quaternion_matrix(get("orientation"))
@@ -252,6 +305,14 @@ class TrajectoryNode(Node):
         )
         self.publisher.publish(msg)
         x0 = self.path.start
+        if isinstance(self.path, PosePath):
+            source = "~/path" if self._message_poses is not None else "path_poses"
+            self.get_logger().info(
+                f"published {len(msg.points)} points: path of {len(self.path.positions)} poses "
+                f"({source}), T = {self.path.duration:.6g} s, from "
+                f"({', '.join(f'{v:.4f}' for v in x0)}) m, start time {self.start_ns * 1e-9:.6f} s"
+            )
+            return
         plane = (f", normal {np.round(self.path._n, 6).tolist()}" if isinstance(self.path, SpatialCircle) else "")
         turn = ("" if self.orientation is None else
                 ", orientation fixed" if self.orientation.end_orientation is None else ", orientation slerped")
@@ -280,8 +341,45 @@ class TrajectoryNode(Node):
         response.message = f"path starts at {self.start_ns * 1e-9:.6f} s"
         return response
 
+    def _on_path(self, msg):
+        """A nav_msgs/Path: followed from now + start_delay if valid, else rejected (logged)."""
+        frame = self.get_parameter("frame_id").value
+        why = None
+        if msg.header.frame_id != frame:
+            why = f"its frame_id '{msg.header.frame_id}' is not frame_id '{frame}'"
+        else:
+            bad = [i for i, pose in enumerate(msg.poses) if pose.header.frame_id not in ("", frame)]
+            if bad:
+                why = (f"pose {bad[0]} is in frame '{msg.poses[bad[0]].header.frame_id}', not "
+                       f"'{frame}'")
+        poses = [((p.pose.position.x, p.pose.position.y, p.pose.position.z),
+                  (p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z,
+                   p.pose.orientation.w)) for p in msg.poses]
+        if why is None:
+            values = {name: self.get_parameter(name).value for name in PATH_LIMITS}
+            try:
+                path = _pose_path(poses, values)
+            except PathError as exc:
+                why = str(exc)
+            else:
+                count = path.duration * self.get_parameter("sample_rate").value
+                if count > MAX_POINTS:
+                    why = f"it takes {path.duration:g} s: {count:g} points exceed {MAX_POINTS}"
+        if why is not None:
+            self.get_logger().warning(f"rejected ~/path: {why}; the published path is unchanged")
+            return
+        self._message_poses = poses
+        self.path, self.orientation = path, path
+        self.get_logger().info(f"~/path: {len(poses)} poses taken, T = {path.duration:.6g} s")
+        if self._clock_sub is not None:
+            self.get_logger().info("~/path: published at the first /clock")
+            return
+        self.restart(self.get_clock().now().nanoseconds)
+
     def _on_applied(self, params):
         names = {p.name for p in params}
+        if names & {"path", "path_poses"}:
+            self._message_poses = None  # the parameters' path again
         if names <= {"use_sim_time", "start_delay"}:
             return
         self.path, self.orientation = self._path()
@@ -290,6 +388,20 @@ class TrajectoryNode(Node):
         )
         if self.start_ns is not None:
             self.publish()
+
+
+def _pose_path(poses, values) -> PosePath:
+    """The PosePath of ``poses`` under the path limits in ``values`` (PathError if bad)."""
+    return PosePath(poses, *(values[name] for name in PATH_LIMITS))
+
+
+def _flat_poses(value):
+    """Check of path_poses: 7 numbers per pose (the poses themselves: in the cross-check)."""
+    try:
+        poses_from_flat(value)
+    except PathError as exc:
+        return str(exc)
+    return None
 
 
 def _ignore_further_sigint():

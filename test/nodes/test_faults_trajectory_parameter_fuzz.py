@@ -23,6 +23,7 @@ ACCEPTED = {
     "clockwise": {"flipped"},
     "start_delay": {"zero"},
     "frame_id": {"nonsense", "huge"},  # any non-empty frame name
+    "path_poses": {"length: empty"},  # empty (the default): no poses, the circle published
 }
 
 

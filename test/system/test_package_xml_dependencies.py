@@ -21,10 +21,11 @@ PYTHON_KEYS = {
     "rosbags": "python3-rosbags-pip",
     "pytest": "python3-pytest",
     "numba": None,
+    "ruckig": None,  # no rosdep key for the Python module: pip (documented in package.xml)
 }
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "rcl_interfaces", "rosgraph_msgs", "sensor_msgs",
-                "geometry_msgs", "std_msgs", "trajectory_msgs", "std_srvs", "ament_index_python",
-                "launch", "launch_ros"}
+                "geometry_msgs", "std_msgs", "trajectory_msgs", "nav_msgs", "std_srvs",
+                "ament_index_python", "launch", "launch_ros"}
 # not imported, but needed: `ros2 launch` itself, the Panda's URDF (a data package, found through
 # the ament index by ddarm_idic.core.robots), colcon for test_colcon_layout
 USED_WITHOUT_IMPORT = {"exec_depend": {"ros2launch", "example-robot-data"}, "test_depend": {"python3-colcon-common-extensions"}}
