@@ -118,16 +118,20 @@ def group_limits(u, jerk_before, v, a, limits_vaj, bound_velocity=True):
     |a_i|^2, peak_i^2, jerk_i^2."""
     L, A, J = limits_vaj
     n = len(u)
+    lim_v, lim_a, lim_j = L * u, A * u, J * u
+    with np.errstate(divide="ignore", invalid="ignore"):
+        peak = np.abs(v) + np.where(v * a > 0.0, a * a / (2.0 * lim_j), 0.0)
+    over_a = np.abs(a) > lim_a * OVER
+    over_v = (peak > lim_v * OVER) if bound_velocity else np.zeros(n, dtype=bool)
+    if not (over_a.any() or over_v.any()):  # the usual case: within the shares
+        return lim_v * LIMIT_MARGIN, lim_a * LIMIT_MARGIN, lim_j * LIMIT_MARGIN, False
     before = J * u if jerk_before is None else np.minimum(np.asarray(jerk_before, float), J)
-    over_v = np.zeros(n, dtype=bool)
-    over_a = np.zeros(n, dtype=bool)
     for _ in range(2 * n + 1):
         lim_v, lim_a, lim_j = L * u, A * u, J * u
         lim_j[over_v] = before[over_v]
         _share_rest(lim_j, over_v, J**2 - float(lim_j[over_v] @ lim_j[over_v]))
         with np.errstate(divide="ignore", invalid="ignore"):
-            rising = np.where(v * a > 0.0, a * a / (2.0 * lim_j), 0.0)
-        peak = np.abs(v) + np.nan_to_num(rising, nan=np.inf)
+            peak = np.abs(v) + np.where(v * a > 0.0, a * a / (2.0 * lim_j), 0.0)
         _share_rest(lim_v, over_v, L**2 - float(peak[over_v] @ peak[over_v]))
         _share_rest(lim_a, over_a, A**2 - float(a[over_a] @ a[over_a]))
         # an over axis never gets more than it has (it may have become over by the others)
@@ -314,9 +318,11 @@ class TargetStream:
         if goal[0] == "twist" and t_ns - goal[3] > round(self.twist_timeout * 1e9):
             self._goal = ("stop",)
             self._dirty = True
-        # a velocity plan of the rotation is made again every tick (from phi = 0: the rotation
-        # vector never grows, so omega = phi' and omega' = phi'' up to a tick's rotation)
-        turning = self.orientation and self._plan is not None and self._plan[4]
+        # a twist's rotation is planned again every tick, from phi = 0: the rotation vector
+        # stays within a tick's turn, so J_l(phi) stays near I (a turning twist's omega would
+        # otherwise drift off the commanded one as phi grows across it)
+        turning = (self.orientation and self._plan is not None and self._plan[4]
+                   and (self._state[5].any() or self._state[6].any()))
         if self._dirty or self._reshare or turning:
             fresh, self._dirty = self._dirty or self._reshare, False
             self._replan(fresh)
