@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.runtime.target_stream import StreamLimits
 
 DT_NS = 4_000_000  # 250 Hz

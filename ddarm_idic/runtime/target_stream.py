@@ -21,7 +21,7 @@ from ruckig import (
     Trajectory,
 )
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair, quaternion_rotation
 from ddarm_idic.core.task import task_rows
 

@@ -5,7 +5,7 @@ motion with no target (reset with a velocity) is brought to rest and stays there
 import numpy as np
 from target_stream_cases import LIMITS, run
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.runtime.target_stream import TargetStream
 
 

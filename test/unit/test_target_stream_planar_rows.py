@@ -6,7 +6,7 @@ some orientation rows (x, y, z, rz) gets R_d whole and omega_z in its fourth row
 import numpy as np
 from target_stream_cases import LIMITS, at_rest, quaternion, rotation_about, run
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.runtime.target_stream import TargetStream
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from target_stream_cases import LIMITS, at_rest, run
 
-from ddarm_idic.core.control_law import TaskReference
+from ddarm_idic.core.laws import TaskReference
 from ddarm_idic.runtime.target_stream import StreamLimits, TargetStream
 
 NAN, INF = math.nan, math.inf
