@@ -29,10 +29,11 @@ class Qos:
 
 @dataclass(frozen=True)
 class Topic:
-    name: str
+    name: str  # absolute; a node's private topic under its default node name
     type: str  # "pkg/msg/Type"
     qos: Qos
     publisher: str  # the node (or the driver) that publishes it
+    private: str = ""  # the node's own name for it ("~/status"), which follows a renamed node
 
 
 @dataclass(frozen=True)
@@ -100,11 +101,14 @@ NULL_VELOCITY_REFERENCE = Topic("/idic/null_velocity_reference", "std_msgs/msg/F
                                 RECORD_QOS, _CTL)
 MANIPULABILITY = Topic("/idic/manipulability", "std_msgs/msg/Float64", RECORD_QOS, _CTL)
 CONTACT_FORCE = Topic("/idic/contact_force", "geometry_msgs/msg/WrenchStamped", RECORD_QOS, _CTL)
-#: the controller's ~/status (this name under the default node name), latched
+#: the controller's ~/status, latched
 CONTROLLER_STATUS = Topic("/idic_controller/status", "diagnostic_msgs/msg/DiagnosticStatus",
-                          LATCHED_QOS, _CTL)
+                          LATCHED_QOS, _CTL, private="~/status")
 REFERENCE = Topic("/idic/reference", "trajectory_msgs/msg/MultiDOFJointTrajectory", LATCHED_QOS,
                   "trajectory")
+#: a path of poses for the trajectory node's ~/path (from anyone; VOLATILE: any publisher matches)
+TRAJECTORY_PATH = Topic("/trajectory/path", "nav_msgs/msg/Path", NEWEST_QOS, "user",
+                        private="~/path")
 #: relative, as robot_state_publisher's
 ROBOT_DESCRIPTION = Topic("robot_description", "std_msgs/msg/String", LATCHED_QOS,
                           "robot_state_publisher")
@@ -114,8 +118,8 @@ BROADCASTER_WRENCH = Topic("/force_torque_sensor_broadcaster/wrench",
 
 TOPICS = (JOINT_STATES, WRENCH, CLOCK, DRIVER_RATE_STATES, DRIVER_RATE_WRENCH, COMMANDS,
           COMMAND, TASK_ERROR, ORIENTATION_ERROR, NULL_VELOCITY, NULL_VELOCITY_REFERENCE,
-          MANIPULABILITY, CONTACT_FORCE, CONTROLLER_STATUS, REFERENCE, ROBOT_DESCRIPTION,
-          BROADCASTER_WRENCH)
+          MANIPULABILITY, CONTACT_FORCE, CONTROLLER_STATUS, REFERENCE, TRAJECTORY_PATH,
+          ROBOT_DESCRIPTION, BROADCASTER_WRENCH)
 BY_NAME = {topic.name: topic for topic in TOPICS}
 
 #: The simulator's publishers, by their interface names.

@@ -228,7 +228,7 @@ class IdicControllerNode(Node):
         self._manip_pub = pub(Float64, T.MANIPULABILITY.name, RECORD_QOS)
         self._force_pub = pub(WrenchStamped, T.CONTACT_FORCE.name, RECORD_QOS)
         # the controller's state (ready, reference, input; docs/nodes.md), latched
-        self._status_pub = pub(DiagnosticStatus, "~/status", latched)
+        self._status_pub = pub(DiagnosticStatus, T.CONTROLLER_STATUS.private, latched)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(scheduler.watchdog_period, self._guarded(scheduler.on_watchdog),
                           clock=steady)

@@ -1,9 +1,11 @@
-"""`trajectory`: publishes the paper's quintic circle (section 5) on ``/idic/reference``.
+"""`trajectory`: publishes the paper's quintic circle (section 5), or a path of poses, on
+``/idic/reference``.
 
-The path (:class:`~ddarm_idic.core.trajectory.CirclePath`, or a
-:class:`~ddarm_idic.core.trajectory.SpatialCircle` for a 3-value ``center``) sampled at
-``sample_rate`` as a MultiDOFJointTrajectory stamped with its start time (now +
-``start_delay``; with ``use_sim_time`` from the first ``/clock``); ``/trajectory/start``
+The path (:class:`~ddarm_idic.core.trajectory.CirclePath`, a
+:class:`~ddarm_idic.core.trajectory.SpatialCircle` for a 3-value ``center``, or
+:class:`~ddarm_idic.core.pose_path.PosePath` through ``path_poses`` or a nav_msgs/Path on
+``~/path``) sampled at ``sample_rate`` as a MultiDOFJointTrajectory stamped with its start time
+(now + ``start_delay``; with ``use_sim_time`` from the first ``/clock``); ``/trajectory/start``
 restarts it, a parameter change re-publishes it. Message, parameters and rules:
 docs/nodes.md#trajectory (parameters: ``ddarm_idic/contract/trajectory.py``).
 """
@@ -17,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 import rclpy
 from geometry_msgs.msg import Transform, Twist
+from nav_msgs.msg import Path
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.task import Future
@@ -25,8 +28,9 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 
 from ddarm_idic.contract import topics as T
 from ddarm_idic.contract.trajectory import (
-    NODE_NAME, TRAJECTORY_PARAMETERS, trajectory_cross_check,
+    MAX_POINTS, NODE_NAME, PATH_LIMITS, TRAJECTORY_PARAMETERS, pose_path, trajectory_cross_check,
 )
+from ddarm_idic.core.pose_path import PathError, PosePath, poses_from_flat
 from ddarm_idic.core.trajectory import CirclePath, SpatialCircle
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros import qos as Q
@@ -44,17 +48,22 @@ def sample_times_ns(duration: float, sample_rate: float) -> list:
 
 
 def trajectory_message(path, sample_rate: float, start_ns: int, frame_id: str, orientation=None):
-    """The MultiDOFJointTrajectory of ``path`` (a CirclePath or SpatialCircle) starting at
-    ``start_ns``; ``orientation``: what gives R_d, omega_d, omega_d' (``sample_orientation``;
-    default: a SpatialCircle path's own, else the identity at rest)."""
-    if orientation is None and isinstance(path, SpatialCircle):
+    """The MultiDOFJointTrajectory of ``path`` (a CirclePath, SpatialCircle or PosePath)
+    starting at ``start_ns``; ``orientation``: what gives R_d, omega_d, omega_d'
+    (``sample_orientation``; default: a SpatialCircle's or PosePath's own, else the identity
+    at rest).  A PosePath has a point at every pose too (its ``knot_times_ns``)."""
+    if orientation is None and isinstance(path, (SpatialCircle, PosePath)):
         orientation = path
     msg = MultiDOFJointTrajectory()
     P.set_stamp(msg.header.stamp, start_ns)
     msg.header.frame_id = frame_id
     msg.joint_names = ["ee"]
     points = []
-    for t_ns in sample_times_ns(path.duration, sample_rate):
+    times = sample_times_ns(path.duration, sample_rate)
+    knots = getattr(path, "knot_times_ns", None)
+    if knots is not None:
+        times = sorted(set(times[:-1]) | set(knots))  # the last time: the last knot itself
+    for t_ns in times:
         x, dx, ddx = path.sample(t_ns * 1e-9)
         transform = Transform()
         transform.translation.x = float(x[0])
@@ -100,11 +109,12 @@ class TrajectoryNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         P.declare_use_sim_time(self, True)  # stamps the path on the simulator's clock
         P.declare_specs(self, TRAJECTORY_PARAMETERS)
+        self._message_poses = None  # the poses of the last ~/path taken, while it is followed
         self.validation = P.ParameterValidation.for_specs(
-            self, TRAJECTORY_PARAMETERS, cross_check=trajectory_cross_check,
+            self, TRAJECTORY_PARAMETERS, cross_check=self._cross_check,
             on_applied=self._on_applied)
         self.validation.validate_current()
-        why = trajectory_cross_check(self.validation.current_values())
+        why = self._cross_check(self.validation.current_values())
         if why:
             raise P.StartupError(why)
         P.report_unknown_overrides(self)
@@ -112,6 +122,8 @@ class TrajectoryNode(Node):
         self.start_ns = None  # path start time, None until the first (re)start
         self.publisher = Q.publisher(self, T.REFERENCE)
         self.service = self.create_service(Trigger, T.TRAJECTORY_START.name, self._on_start)
+        self.path_sub = self.create_subscription(  # nav_msgs: T.TRAJECTORY_PATH.type
+            Path, T.TRAJECTORY_PATH.private, self._on_path, Q.profile(T.TRAJECTORY_PATH.qos))
         self._clock_sub = None
         if self.get_parameter("use_sim_time").value:
             # TimeSource updates the clock from /clock too; this one only notices the first message
@@ -122,9 +134,18 @@ class TrajectoryNode(Node):
 
     # ------------------------------------------------------------------ path
 
+    def _cross_check(self, values):
+        return trajectory_cross_check(values, self._message_poses)
+
     def _path(self):
         """The path, and what gives its orientation (None: the identity, as the planar circle's)."""
         get = lambda name: self.get_parameter(name).value  # noqa: E731
+        if self._message_poses is not None or get("path") == "poses":
+            poses = self._message_poses
+            if poses is None:
+                poses = poses_from_flat(get("path_poses"))
+            path = pose_path(poses, {name: get(name) for name in PATH_LIMITS})
+            return path, path
         center = tuple(float(c) for c in get("center"))
         direction = -1.0 if get("clockwise") else 1.0
         start = quaternion_matrix(get("orientation"))
@@ -157,6 +178,14 @@ class TrajectoryNode(Node):
         )
         self.publisher.publish(msg)
         x0 = self.path.start
+        if isinstance(self.path, PosePath):
+            source = "~/path" if self._message_poses is not None else "path_poses"
+            self.get_logger().info(
+                f"published {len(msg.points)} points: path of {len(self.path.positions)} poses "
+                f"({source}), T = {self.path.duration:.6g} s, from "
+                f"({', '.join(f'{v:.4f}' for v in x0)}) m, start time {self.start_ns * 1e-9:.6f} s"
+            )
+            return
         plane = (f", normal {np.round(self.path._n, 6).tolist()}" if isinstance(self.path, SpatialCircle) else "")
         turn = ("" if self.orientation is None else
                 ", orientation fixed" if self.orientation.end_orientation is None else ", orientation slerped")
@@ -185,8 +214,45 @@ class TrajectoryNode(Node):
         response.message = f"path starts at {self.start_ns * 1e-9:.6f} s"
         return response
 
+    def _on_path(self, msg):
+        """A nav_msgs/Path: followed from now + start_delay if valid, else rejected (logged)."""
+        frame = self.get_parameter("frame_id").value
+        why = None
+        if msg.header.frame_id != frame:
+            why = f"its frame_id '{msg.header.frame_id}' is not frame_id '{frame}'"
+        else:
+            bad = [i for i, pose in enumerate(msg.poses) if pose.header.frame_id not in ("", frame)]
+            if bad:
+                why = (f"pose {bad[0]} is in frame '{msg.poses[bad[0]].header.frame_id}', not "
+                       f"'{frame}'")
+        poses = [((p.pose.position.x, p.pose.position.y, p.pose.position.z),
+                  (p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z,
+                   p.pose.orientation.w)) for p in msg.poses]
+        if why is None:
+            values = {name: self.get_parameter(name).value for name in PATH_LIMITS}
+            try:
+                path = pose_path(poses, values)
+            except PathError as exc:
+                why = str(exc)
+            else:
+                count = path.duration * self.get_parameter("sample_rate").value
+                if count > MAX_POINTS:
+                    why = f"it takes {path.duration:g} s: {count:g} points exceed {MAX_POINTS}"
+        if why is not None:
+            self.get_logger().warning(f"rejected ~/path: {why}; the published path is unchanged")
+            return
+        self._message_poses = poses
+        self.path, self.orientation = path, path
+        self.get_logger().info(f"~/path: {len(poses)} poses taken, T = {path.duration:.6g} s")
+        if self._clock_sub is not None:
+            self.get_logger().info("~/path: published at the first /clock")
+            return
+        self.restart(self.get_clock().now().nanoseconds)
+
     def _on_applied(self, params):
         names = {p.name for p in params}
+        if names & {"path", "path_poses"}:
+            self._message_poses = None  # the parameters' path again
         if names <= {"use_sim_time", "start_delay"}:
             return
         self.path, self.orientation = self._path()
