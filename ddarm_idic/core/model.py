@@ -219,3 +219,36 @@ def _locked(model, locked_joints, path):
         q_ref[joint.idx_q] = float(value)
         ids.append(joint_id)
     return pin.buildReducedModel(model, ids, q_ref)
+
+
+def with_inertia_changes(arm: ArmModel, link_mass_scale: float = 1.0,
+                         payload_mass: float = 0.0) -> ArmModel:
+    """A copy of ``arm`` whose links are heavier or lighter and which may carry a payload: the
+    plant of a model-mismatch run (the controller keeps ``arm``).
+
+    ``link_mass_scale`` scales every link's spatial inertia (mass and rotational inertia about
+    the centre of mass, which stays where it is): H(q) and the gravity torque scale by it.
+    ``payload_mass`` (kg) is a point mass at the end-effector frame's origin, added to the
+    inertia of the joint that carries the frame: H gains m J_v^T J_v (J_v the origin's linear
+    Jacobian).  Kinematics, limits and frames are unchanged.
+    """
+    scale, payload = float(link_mass_scale), float(payload_mass)
+    if not (np.isfinite(scale) and scale > 0.0):
+        raise ModelError(f"link mass scale must be a positive number, got {link_mass_scale}")
+    if not (np.isfinite(payload) and payload >= 0.0):
+        raise ModelError(f"payload mass must be >= 0 kg, got {payload_mass}")
+    model = arm.model.copy()
+    for i in range(1, model.njoints):
+        inertia = model.inertias[i]
+        model.inertias[i] = pin.Inertia(inertia.mass * scale, inertia.lever.copy(),
+                                        inertia.inertia * scale)
+    if payload > 0.0:
+        frame = model.frames[arm.ee_frame_id]
+        point = pin.Inertia(payload, np.zeros(3), np.zeros((3, 3)))
+        joint = frame.parentJoint
+        model.inertias[joint] = model.inertias[joint] + frame.placement.act(point)
+    return ArmModel(
+        model=model, data=model.createData(), ee_frame_id=arm.ee_frame_id,
+        task_axes=arm.task_axes, joint_names=arm.joint_names,
+        effort_limits=arm.effort_limits, base_frame=arm.base_frame, ee_frame=arm.ee_frame,
+    )

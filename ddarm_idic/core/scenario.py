@@ -7,6 +7,14 @@ end-effector follows the quintic circle into the wall at x = 0.65 m.  The
 controller runs the law ``ScenarioConfig.law``: IDIC by default, or any of
 :data:`ddarm_idic.core.laws.LAWS` (``compare`` runs them all).
 
+A driver and a model that differ from that (``sweep``, docs/tuning.md), all off by default:
+``command_delay`` (each command acts that long after the state it was computed from,
+rounded to integration steps), ``latency_compensation`` (the state predicted to
+t + min(command_delay, period) by a predictor the caller passes, the reference sampled
+there, as the node's realtime mode on sim time), ``torque_limits`` (the controller's clip)
+and a plant that is not the controller's model (``link_mass_scale``, ``payload_mass``:
+:func:`ddarm_idic.core.model.with_inertia_changes`).
+
 :func:`panda_scenario` is the same experiment on the 7-joint Franka Panda (vertical,
 gravity on) with a position (m = 3, r = 4) or pose (m = 6, r = 1) task: a circle of
 radius 0.15 m in the vertical plane x = 0.45 m in front of the robot, the hand pointing
@@ -18,6 +26,8 @@ wall distance to radius).
 
 from __future__ import annotations
 
+import collections
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -26,9 +36,12 @@ import numpy as np
 from .contact import ContactPlane, Wall
 from .control_law import ImpedanceGains, TaskReference
 from .controller import IdicController
+from .kinematics import end_effector_pose, jacobian
 from .laws import DEFAULT_LAW
 from .initial import DEFAULT_SEED, initial_configuration
-from .model import ArmModel
+from .manipulability import manipulability
+from .model import ArmModel, with_inertia_changes
+from .task import task_error
 from .simulation import ArmSimulator
 from .trajectory import CirclePath, SpatialCircle
 
@@ -53,6 +66,15 @@ class ScenarioConfig:
     initial_joint_positions: tuple | None = None
     initial_seed: tuple | None = None
     initial_step: float = 2.0
+    # the driver: s from a state's time to when the command computed from it acts (rounded to
+    # integration steps; 0: at once, the lockstep simulator's); latency_compensation: predict
+    # the state to t + min(command_delay, control period) (run_scenario's ``predictor``)
+    command_delay: float = 0.0
+    latency_compensation: bool = False
+    torque_limits: tuple | None = None  # the controller's clip (N m); None: the URDF's
+    # the plant, unknown to the controller: link inertias scaled, a point mass at the TCP (kg)
+    link_mass_scale: float = 1.0
+    payload_mass: float = 0.0
 
     def controller_law(self) -> str | None:
         """The ``law`` argument of the controller (None: let ``weighting`` choose)."""
@@ -67,6 +89,28 @@ class ScenarioConfig:
     @property
     def dt(self) -> float:
         return self.control_period / self.substeps
+
+    @property
+    def delay_steps(self) -> int:
+        """command_delay in whole integration steps."""
+        return int(round(self.command_delay / self.dt))
+
+    @property
+    def horizon(self) -> float:
+        """s the controller predicts the state ahead: min(command_delay, period), or 0."""
+        if not self.latency_compensation:
+            return 0.0
+        return min(self.delay_steps * self.dt, self.control_period)
+
+    def check_driver(self):
+        """ValueError unless the driver and plant fields are usable numbers."""
+        if not (math.isfinite(self.command_delay) and 0.0 <= self.command_delay <= 1.0):
+            raise ValueError(f"command delay must be in [0, 1] s, got {self.command_delay}")
+        if not (math.isfinite(self.control_rate) and self.control_rate > 0.0):
+            raise ValueError(f"control rate must be positive, got {self.control_rate}")
+        steps = self.substeps
+        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {self.substeps!r}")
 
 
 @dataclass
@@ -158,15 +202,34 @@ def initial_joint_positions(arm: ArmModel, config: ScenarioConfig) -> np.ndarray
     )
 
 
-def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None) -> ScenarioResult:
-    """Run the closed loop and return the recorded signals."""
+def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None,
+                 predictor=None) -> ScenarioResult:
+    """Run the closed loop and return the recorded signals.
+
+    ``predictor``: what latency compensation predicts the state with, an object with
+    ``predict(q, dq, tau, f, h)`` -> (q, dq) at t + h under the torque tau acting meanwhile
+    (:class:`ddarm_idic.runtime.latency.StatePredictor` of ``arm``, the node's); needed only
+    when ``config.horizon`` > 0.  With a delay or a prediction the recorded x, x_d, e, x' and
+    m(q) are those of the measured state at its own time t (the controller's x_N', x_Nd'
+    those of the state it predicted)."""
     config = config or ScenarioConfig()
+    config.check_driver()
+    horizon = config.horizon
+    if horizon > 0.0 and predictor is None:
+        raise ValueError("latency compensation with a command delay needs a state predictor")
     q0 = initial_joint_positions(arm, config)
-    sim = ArmSimulator(arm, config.wall, q0, dt=config.dt, integrator=config.integrator)
+    plant = arm
+    if config.link_mass_scale != 1.0 or config.payload_mass != 0.0:
+        plant = with_inertia_changes(arm, config.link_mass_scale, config.payload_mass)
+    sim = ArmSimulator(plant, config.wall, q0, dt=config.dt, integrator=config.integrator)
+    limits = config.torque_limits
     controller = IdicController(
         arm, config.gains, config.weighting, law=config.controller_law(),
         basis=config.basis, objective=config.objective,
+        torque_limits=None if limits is None else np.asarray(limits, dtype=float),
     )
+    if config.delay_steps > 0 or horizon > 0.0:
+        return _run_with_driver(arm, config, q0, sim, controller, predictor)
     ticks = int(round(config.duration * config.control_rate))
     n, m, r = arm.n, arm.m, arm.r
     mp = len(arm.position_axes)
@@ -199,6 +262,65 @@ def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None) -> Scenari
     wall_time = time.perf_counter() - start
     return ScenarioResult(
         t_sim=t_sim, f_sim=f_sim, wall_time=wall_time, position_rows=mp, q0=q0, **rec
+    )
+
+
+def _records(arm, ticks, substeps):
+    n, m, r, mp = arm.n, arm.m, arm.r, len(arm.position_axes)
+    rec = {
+        "t": np.empty(ticks), "q": np.empty((ticks, n)), "dq": np.empty((ticks, n)),
+        "x": np.empty((ticks, mp)), "dx": np.empty((ticks, m)), "x_d": np.empty((ticks, mp)),
+        "dx_d": np.empty((ticks, m)), "dx_N": np.empty((ticks, r)), "dx_Nd": np.empty((ticks, r)),
+        "manipulability": np.empty(ticks), "tau": np.empty((ticks, n)), "f": np.empty((ticks, m)),
+        "e": np.empty((ticks, m)),
+    }
+    return rec, np.empty(ticks * substeps), np.empty((ticks * substeps, m))
+
+
+def _run_with_driver(arm, config, q0, sim, controller, predictor) -> ScenarioResult:
+    """:func:`run_scenario`'s loop with a command delay and/or latency compensation: each
+    command waits in a queue until its time (the torque before the first one is zero, the
+    simulator's), the controller sees the state predicted to t + h and the reference at t + h."""
+    ticks = int(round(config.duration * config.control_rate))
+    N, delay, horizon = config.substeps, config.delay_steps, config.horizon
+    rec, t_sim, f_sim = _records(arm, ticks, N)
+    pending = collections.deque()  # (first step it acts at, torque)
+    previous = np.zeros(arm.n)  # the last command: what acts while the state is predicted
+    sim.set_torque(previous)
+    start = time.perf_counter()
+    for k in range(ticks):
+        t = k * config.control_period
+        now = task_reference(arm, config.path, t)
+        q, dq, f = sim.q, sim.dq, sim.force
+        if horizon > 0.0:
+            q_c, dq_c = predictor.predict(q, dq, previous, f, horizon)
+            reference = task_reference(arm, config.path, t + horizon)
+        else:
+            q_c, dq_c, reference = q, dq, now
+        out = controller.compute(q_c, dq_c, f, reference)
+        p, R = end_effector_pose(arm, q)
+        J = jacobian(arm, q)
+        for key, value in (
+            ("t", t), ("q", q), ("dq", dq), ("x", p[arm.position_axes]), ("dx", J @ dq),
+            ("x_d", now.x), ("dx_d", now.dx), ("dx_N", out.dx_N), ("dx_Nd", out.dx_Nd),
+            ("manipulability", manipulability(J)), ("tau", out.tau), ("f", f),
+            ("e", task_error(arm.task_axes, p, R, np.asarray(now.x, dtype=float),
+                             np.eye(3) if now.rotation is None else now.rotation)),
+        ):
+            rec[key][k] = value
+        previous = out.tau
+        pending.append((k * N + delay, out.tau))
+        for i in range(N):
+            step = k * N + i
+            while pending and pending[0][0] <= step:
+                sim.set_torque(pending.popleft()[1])
+            sim.step()
+            t_sim[step] = sim.t
+            f_sim[step] = sim.force
+    wall_time = time.perf_counter() - start
+    return ScenarioResult(
+        t_sim=t_sim, f_sim=f_sim, wall_time=wall_time, position_rows=len(arm.position_axes),
+        q0=q0, **rec
     )
 
 
