@@ -39,6 +39,8 @@
   <!-- numba is optional (rosdep key python3-numba): it compiles the controller tick (about
        25 us per tick; without it numpy, about 150 us, well inside the 4 ms period). Tested
        with numba 0.68.1 from PyPI, not with the distribution's: pip install numba==0.68.1 -->
+  <!-- dask[distributed] is optional, no rosdep key declared: only the `sweep` tool runs on it
+       (docs/tuning.md). Tested with 2026.11.0 from PyPI: pip install "dask[distributed]==2026.11.0" -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-colcon-common-extensions</test_depend>

@@ -33,6 +33,7 @@ setup(
             "analyze = ddarm_idic.cli.analyze:main",
             "scenario = ddarm_idic.cli.scenario:main",
             "compare = ddarm_idic.cli.compare:main",
+            "sweep = ddarm_idic.cli.sweep:main",
             "fake_arm_driver = ddarm_idic.nodes.fake_arm_driver:main",
         ],
     },

@@ -21,6 +21,8 @@ PYTHON_KEYS = {
     "rosbags": "python3-rosbags-pip",
     "pytest": "python3-pytest",
     "numba": None,
+    "dask": None,  # optional: the sweep tool's engine (package.xml says how to install it)
+    "distributed": None,
 }
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "rcl_interfaces", "rosgraph_msgs", "sensor_msgs",
                 "geometry_msgs", "std_msgs", "trajectory_msgs", "std_srvs", "ament_index_python",
