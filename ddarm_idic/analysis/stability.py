@@ -7,9 +7,12 @@ any quadratic trend gives A; the path makes the trend, the control loop the osci
 
 * Force, over the contact (the first to the last sample with |f| > 1 N, at the integration
   rate): windows of 50 ms every 25 ms; relative oscillation = amplitude / mean |f| of the
-  window (at least 1 N).  The impact is the first 0.1 s of contact.
-* Torque, every joint at the control ticks: windows of 0.1 s over the run, those that overlap
-  the impact left out; relative oscillation = amplitude / the joint's torque limit.
+  window (at least 1 N; a window where the contact is lost has a large one).  The impact is
+  the first 0.1 s of contact; the force has settled at the end of the last window above 5 %.
+* Torque, every joint at the control ticks: windows of 0.1 s over the run; relative
+  oscillation = amplitude / the joint's torque limit.  The windows that overlap the impact
+  are left out, and for the chatter level also those before the force settled (a bouncing
+  impact that dies out moves the torques as much as the force).
 
 Verdict, first match:
 
@@ -18,12 +21,13 @@ Verdict, first match:
   loop is bounded by the limits, not by itself); or the force oscillation grows: its
   amplitude in the last window at least twice that of the first window after the impact,
   and above the chatter level there.
-* ``chatters``: contact lost and regained after the impact (the arm bounces on the
-  surface), or the force still oscillates by more than 5 % of its mean in the last window
-  of the contact (it did not decay), or a torque oscillation above 5 % of a joint's limit.
-* ``stable``: neither.  Saturation (a joint at its torque limit) is measured (``saturated_s``)
-  and named in the reasons, but on its own changes no verdict: pressing hard enough saturates
-  a joint steadily without any oscillation.
+* ``chatters``: the force still oscillates by more than 5 % of its mean in the last window
+  of the contact (it did not decay: a steady oscillation, or the arm still bouncing on the
+  surface), or a torque oscillation above 5 % of a joint's limit once the force has settled.
+* ``stable``: neither.  Lift-offs (contacts lost and regained) and saturation (a joint at
+  its torque limit) are measured (``lift_offs``, ``saturated_s``), saturation named in the
+  reasons, but on their own they change no verdict: an impact may bounce and settle, and
+  pressing hard saturates a joint steadily without any oscillation.
 """
 
 from __future__ import annotations
@@ -123,26 +127,31 @@ def assess(t, tau, torque_limits, force_t, force, error, finite: bool = True,
     first = float(starts[0]) if starts.size else None
     row["lift_offs"] = max(int(starts.size) - 1, 0)
     impact_end = first + lim.impact_window_s if first is not None else None
+    settled_at = impact_end
     if first is not None:
-        late = int(np.count_nonzero(starts >= impact_end))
-        row["lift_offs_after_impact"] = late
-        if late:
-            chatters.append(f"{late} lift-off(s) after the impact")
+        row["lift_offs_after_impact"] = int(np.count_nonzero(starts >= impact_end))
         _force_oscillation(row, force_t, force, first, impact_end, lim, unstable, chatters)
+        if row["force_oscillation"] is not None and row["force_oscillation"] <= lim.chatter_force:
+            settled_at = max(impact_end, first + row["force_settling_s"])
 
-    worst = 0.0
-    for a, i, j in windows(t, t[0], t[-1] + period, lim.torque_window_s, lim.torque_window_s):
+    worst = worst_settled = 0.0
+    width = lim.torque_window_s
+    for a, i, j in windows(t, t[0], t[-1] + period, width, width):
         if j - i < lim.min_samples:
             continue
-        if first is not None and a < impact_end and a + lim.torque_window_s > first:
+        if first is not None and a < impact_end and a + width > first:
             continue  # the impact's torque transient is not an oscillation
-        for joint in range(tau.shape[1]):
-            worst = max(worst, oscillation(t[i:j], tau[i:j, joint]) / torque_limits[joint])
+        amplitude = max(float(oscillation(t[i:j], tau[i:j, joint]) / torque_limits[joint])
+                        for joint in range(tau.shape[1]))
+        worst = max(worst, amplitude)
+        if first is None or not (a < settled_at and a + width > first):
+            worst_settled = max(worst_settled, amplitude)
     row["torque_oscillation"] = worst
+    row["torque_oscillation_settled"] = worst_settled
     if worst >= lim.unstable_torque:
         unstable.append(f"torque oscillation {worst:.0%} of a joint's limit")
-    elif worst > lim.chatter_torque:
-        chatters.append(f"torque oscillation {worst:.1%} of a joint's limit")
+    elif worst_settled > lim.chatter_torque:
+        chatters.append(f"torque oscillation {worst_settled:.1%} of a joint's limit")
 
     verdict = "unstable" if unstable else "chatters" if chatters else "stable"
     row["verdict"] = verdict
@@ -153,10 +162,11 @@ def assess(t, tau, torque_limits, force_t, force, error, finite: bool = True,
 def _force_oscillation(row, force_t, force, first, impact_end, lim, unstable, chatters):
     """The force metrics of :func:`assess` over the contact [first, last sample in contact]."""
     last = float(force_t[np.flatnonzero(force > lim.contact_threshold_N)[-1]])
-    relative, absolute, settled = [], [], []
+    relative, absolute, settled, span = [], [], [], None
     for a, i, j in windows(force_t, first, last, lim.force_window_s, lim.force_window_step_s):
         if j - i < lim.min_samples:
             continue
+        span = (i, j)
         amplitude = oscillation(force_t[i:j], force[i:j])
         absolute.append(amplitude)
         relative.append(amplitude / max(float(force[i:j].mean()), lim.force_floor_N))
@@ -176,7 +186,10 @@ def _force_oscillation(row, force_t, force, first, impact_end, lim, unstable, ch
         if growth is not None and growth >= lim.growth and relative[-1] > lim.chatter_force:
             unstable.append(f"force oscillation growing x{growth:.1f}")
     if relative[-1] > lim.chatter_force:
-        chatters.append(f"force oscillation {relative[-1]:.0%} of the mean at the end of contact")
+        i, j = span
+        lost = " (contact lost in it)" if (force[i:j] <= lim.contact_threshold_N).any() else ""
+        chatters.append(f"force oscillation {relative[-1]:.0%} of the mean at the end of "
+                        f"contact{lost}")
 
 
 #: the columns :func:`assess` gives, with what they are
@@ -191,6 +204,7 @@ STABILITY_METRICS = {
     "force_oscillation_growth": "force oscillation amplitude, last window / first after impact",
     "force_settling_s": "s from the first contact to the end of the last window above 5 %",
     "torque_oscillation": "largest torque oscillation / the joint's limit (impact left out)",
+    "torque_oscillation_settled": "... outside the impact and the force's settling",
     "verdict": " | ".join(VERDICTS),
     "verdict_reasons": "what decided the verdict; saturation noted",
 }

@@ -16,7 +16,8 @@ once; Ctrl-C cancels the rest and keeps what finished, ``--resume`` skips every 
 in runs.csv (same parameter file, duration and --set: sweep.json says).  At the end
 ``DIR/sweep.json`` (the grid, the base, versions, totals), runs.csv sorted by run, and
 ``DIR/map_X_Y.png`` for every pair of swept parameters (verdict and ``--metric``, the file's
-point marked; the others fixed with ``--fix NAME=VALUE`` or the worst of them).
+point marked; the others fixed with ``--fix NAME=VALUE``, named in the file name as
+``map_X_Y_NAME=VALUE.png``, or the worst of them).
 ``sweep --out DIR --plot-only`` draws the maps again from runs.csv.
 
 Exit codes: 0 done, 1 some runs failed (not numerically: the reason is printed; --resume
@@ -31,7 +32,9 @@ import hashlib
 import json
 import os
 import platform
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -205,8 +208,17 @@ class DaskEngine:
             self.address = self.client.scheduler.address
         else:
             self.kind = "local"
-            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+            # the worker processes start with Ctrl-C ignored (inherited): this process stops
+            # them when a terminal's Ctrl-C reaches the whole process group
+            main = threading.current_thread() is threading.main_thread()
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+            try:
+                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
+                                            processes=True, dashboard_address=None,
+                                            silence_logs=logging.ERROR)
+            finally:
+                if main:
+                    signal.signal(signal.SIGINT, previous)
             self.client = Client(self.cluster)
             self.address = self.cluster.scheduler_address
         self.workers = len(self.client.scheduler_info(n_workers=-1)["workers"])
@@ -417,7 +429,8 @@ def _plot(out: Path, args, base_values: dict, swept: list) -> list:
         for y in swept[i + 1:]:
             if x in fix or y in fix:
                 continue
-            path = out / f"map_{x}_{y}.png"
+            where = "".join(f"_{k}={_cell(v)}" for k, v in fix.items())
+            path = out / f"map_{x}_{y}{where}.png"
             sweep_maps.write_map(rows, x, y, args.metric, path, paper=base_values, fix=fix)
             written.append(path)
     return written

@@ -71,7 +71,20 @@ def test_steady_contact_oscillation_chatters():
 def test_bouncing_contact_chatters():
     row = verdict(force(lambda s: 2.0 * F_MEAN + 0.0 * s))  # the force drops to 0 every cycle
     assert row["verdict"] == "chatters", row["verdict_reasons"]
-    assert row["lift_offs_after_impact"] > 10 and "lift-off" in row["verdict_reasons"]
+    assert row["lift_offs_after_impact"] > 10 and "contact lost" in row["verdict_reasons"]
+
+
+def test_bouncing_impact_that_settles_is_stable():
+    row_force = force(lambda s: 4.0 * F_MEAN * np.exp(-s / 0.1))  # bounces until ~0.13 s
+    tau = smooth_torque()
+    after = TICKS >= CONTACT[0]
+    ripple = 10.0 * np.exp(-(TICKS - CONTACT[0]) / 0.1) * np.sin(2 * np.pi * 60.0 * TICKS)
+    tau[after, 2] += ripple[after]  # 25 % of joint 3's limit at the impact, dying out with it
+    row = verdict(row_force, tau)
+    assert row["lift_offs_after_impact"] >= 1
+    assert row["verdict"] == "stable", row["verdict_reasons"]
+    assert row["torque_oscillation"] > LIMITS.chatter_torque  # measured, but while settling
+    assert row["torque_oscillation_settled"] < LIMITS.chatter_torque
 
 
 def test_torque_over_the_actuator_range_is_unstable():

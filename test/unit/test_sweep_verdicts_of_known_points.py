@@ -18,7 +18,7 @@ def base():
 
 @pytest.mark.parametrize("point, verdict, why", [
     ({}, "stable", ""),
-    ({"command_delay": 0.004}, "chatters", "lift-off"),
+    ({"command_delay": 0.004}, "chatters", "contact lost"),
     ({"command_delay": 0.008}, "unstable", "torque oscillation"),
 ])
 def test_verdict(base, point, verdict, why):

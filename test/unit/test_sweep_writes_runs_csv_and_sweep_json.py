@@ -50,7 +50,6 @@ def test_outputs(tmp_path):
     assert totals["verdicts"] == {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
     for name in ("map_Kd_alpha.png", "map_Kd_command_delay.png", "map_alpha_command_delay.png"):
         assert (out / name).read_bytes()[:8] == PNG
-    (out / "map_Kd_alpha.png").unlink()
     assert cli.main(["--out", str(out), "--plot-only", "--metric", "peak_torque_Nm",
                      "--fix", "command_delay=0"]) == 0
-    assert (out / "map_Kd_alpha.png").read_bytes()[:8] == PNG
+    assert (out / "map_Kd_alpha_command_delay=0.0.png").read_bytes()[:8] == PNG
