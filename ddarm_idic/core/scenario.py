@@ -279,14 +279,15 @@ def _records(arm, ticks, substeps):
 
 def _run_with_driver(arm, config, q0, sim, controller, predictor) -> ScenarioResult:
     """:func:`run_scenario`'s loop with a command delay and/or latency compensation: each
-    command waits in a queue until its time (the torque before the first one is zero, the
-    simulator's), the controller sees the state predicted to t + h and the reference at t + h."""
+    command waits in a queue until its time (the first command acts from t = 0: before it the
+    arm is held at rest where it starts, as by a controller that ran before t = 0; a gravity
+    arm does not fall for the first delay); the controller sees the state predicted to t + h
+    and the reference at t + h."""
     ticks = int(round(config.duration * config.control_rate))
     N, delay, horizon = config.substeps, config.delay_steps, config.horizon
     rec, t_sim, f_sim = _records(arm, ticks, N)
     pending = collections.deque()  # (first step it acts at, torque)
     previous = np.zeros(arm.n)  # the last command: what acts while the state is predicted
-    sim.set_torque(previous)
     start = time.perf_counter()
     for k in range(ticks):
         t = k * config.control_period
@@ -308,6 +309,8 @@ def _run_with_driver(arm, config, q0, sim, controller, predictor) -> ScenarioRes
                              np.eye(3) if now.rotation is None else now.rotation)),
         ):
             rec[key][k] = value
+        if k == 0:
+            sim.set_torque(out.tau)
         previous = out.tau
         pending.append((k * N + delay, out.tau))
         for i in range(N):

@@ -1,14 +1,17 @@
 """A command delay in the ROS-free run: the command computed from the state at tick k acts
 ``command_delay`` later (whole integration steps), the one before it until then.  Checked by
 replaying the recorded states with a fresh simulator and the torques the delay says act: the
-next recorded state is reproduced to the bit.  Zero torque acts before the first command;
+next recorded state is reproduced to the bit.  Before its time the first command acts (the
+arm held at rest at the start: the Panda, under gravity, does not fall for the first delay);
 bad delays are refused."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from ddarm_idic.core.model import load_arm_model
-from ddarm_idic.core.scenario import ScenarioConfig, run_scenario
+from ddarm_idic.core.robots import load_named_arm
+from ddarm_idic.core.scenario import ScenarioConfig, panda_scenario, run_scenario
 from ddarm_idic.core.simulation import ArmSimulator
 
 ARM = load_arm_model()
@@ -39,15 +42,26 @@ def test_torque_acts_after_the_delay(fraction):
         np.testing.assert_array_equal(dq, result.dq[k + 1])
 
 
-def test_zero_torque_before_the_first_command():
+def test_first_command_acts_until_its_time():
     config = ScenarioConfig(duration=0.02, command_delay=0.008)  # two periods
     result = run_scenario(ARM, config)
-    q, dq = replay(result, config, 0, [(2 * config.substeps, np.zeros(ARM.n))])
+    q, dq = replay(result, config, 0, [(2 * config.substeps, result.tau[0])])
     np.testing.assert_array_equal(q, result.q[2])
     np.testing.assert_array_equal(dq, result.dq[2])
-    # the undelayed run moves in its first period (the command acts at once)
-    undelayed = run_scenario(ARM, ScenarioConfig(duration=0.02))
-    assert not np.array_equal(undelayed.q[2], result.q[2])
+
+
+def test_gravity_arm_held_at_rest_before_the_first_command():
+    arm = load_named_arm("panda", "pose")
+    config = panda_scenario(arm)
+    config.duration, config.command_delay = 0.008, 0.008  # two ticks, the first command late
+    result = run_scenario(arm, config)
+    # the reference is at rest at t = 0: the first command holds the arm (H q'' ~ 0), no fall
+    assert np.abs(result.dq[1]).max() < 1e-4
+    data = arm.model.createData()
+    H = pin.crba(arm.model, data, result.q[0])
+    H = np.triu(H) + np.triu(H, 1).T
+    free = np.linalg.solve(H, -pin.computeGeneralizedGravity(arm.model, data, result.q[0]))
+    assert np.abs(free).max() * 0.004 > 100 * np.abs(result.dq[1]).max()  # zero torque: falls
 
 
 def test_delay_rounded_to_integration_steps():
