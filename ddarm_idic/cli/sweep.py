@@ -423,6 +423,10 @@ def _plot(out: Path, args, base_values: dict, swept: list) -> list:
     from ddarm_idic.analysis import sweep_maps
 
     rows = read_runs(out / RUNS)
+    document = json.loads((out / DOCUMENT).read_text())
+    fixed = ", ".join(f"{k} = {v}" for k, v in document["spec"].get("set", {}).items())
+    title = (f"{Path(document['params_file']).name}, {document['duration_s']:g} s runs"
+             + (f", {fixed}" if fixed else ""))
     fix = S.check_point(_assignments(args.fix, "--fix"))
     written = []
     for i, x in enumerate(swept):
@@ -431,7 +435,8 @@ def _plot(out: Path, args, base_values: dict, swept: list) -> list:
                 continue
             where = "".join(f"_{k}={_cell(v)}" for k, v in fix.items())
             path = out / f"map_{x}_{y}{where}.png"
-            sweep_maps.write_map(rows, x, y, args.metric, path, paper=base_values, fix=fix)
+            sweep_maps.write_map(rows, x, y, args.metric, path, paper=base_values, fix=fix,
+                                 title=title)
             written.append(path)
     return written
 
