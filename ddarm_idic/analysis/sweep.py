@@ -29,10 +29,9 @@ import pinocchio as pin
 import yaml
 
 from ddarm_idic.core.contact import ContactPlane, Wall
-from ddarm_idic.core.control_law import ImpedanceGains
 from ddarm_idic.core.decomposition import BASES
 from ddarm_idic.core.initial import DEFAULT_SEED, InitialConfigurationError
-from ddarm_idic.core.laws import LAWS
+from ddarm_idic.core.laws import LAWS, ImpedanceGains
 from ddarm_idic.core.model import ModelError, default_config_path, load_arm_model
 from ddarm_idic.core.objectives import OBJECTIVES
 from ddarm_idic.core.robots import ARMS

@@ -34,13 +34,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .contact import ContactPlane, Wall
-from .control_law import ImpedanceGains, TaskReference
 from .controller import IdicController
-from .kinematics import end_effector_pose, jacobian
-from .laws import DEFAULT_LAW
 from .initial import DEFAULT_SEED, initial_configuration
-from .manipulability import manipulability
+from .kinematics import end_effector_pose, jacobian
+from .laws import DEFAULT_LAW, ImpedanceGains, TaskReference
 from .model import ArmModel, with_inertia_changes
+from .objectives.manipulability import manipulability
 from .task import task_error
 from .simulation import ArmSimulator
 from .trajectory import CirclePath, SpatialCircle
