@@ -278,6 +278,9 @@ def load_base(params_file, duration: float | None = None, fixed: dict | None = N
         raise SweepError("use_force_feedback: false is not modelled by the ROS-free run")
     if ctl.get("torque_rate_limit", 0.0):
         raise SweepError("torque_rate_limit is not modelled by the ROS-free run: set it to 0")
+    if traj.get("path", "circle") != "circle":
+        raise SweepError(f"trajectory path: {traj['path']!r} is not modelled by the ROS-free run "
+                         "(the circle only)")
     limits = [float(v) for v in ctl.get("torque_limits") or arm.effort_limits]
     if len(limits) != arm.n or not all(math.isfinite(v) and v > 0.0 for v in limits):
         raise SweepError(f"torque_limits: {arm.n} positive values needed, got {limits}")

@@ -58,6 +58,7 @@ def test_panda_file_gives_the_panda_scenario():
     ("idic_controller:\n  ros__parameters:\n    arm: ur5\n", "arm: must be one of"),
     ("simulator:\n  ros__parameters:\n    integration_rate: 1000.5\n", "whole number"),
     ("trajectory:\n  ros__parameters:\n    radius: -0.1\n", "trajectory: radius"),
+    ("trajectory:\n  ros__parameters:\n    path: poses\n", "the circle only"),
 ])
 def test_bad_parameter_file_refused(tmp_path, text, reason):
     path = tmp_path / "params.yaml"
