@@ -22,6 +22,8 @@ PYTHON_KEYS = {
     "pytest": "python3-pytest",
     "numba": None,
     "ruckig": None,  # no rosdep key for the Python module: pip (documented in package.xml)
+    "dask": None,  # optional: the sweep tool's engine (package.xml says how to install it)
+    "distributed": None,
 }
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "rcl_interfaces", "rosgraph_msgs", "sensor_msgs",
                 "geometry_msgs", "std_msgs", "trajectory_msgs", "nav_msgs", "std_srvs",
