@@ -49,6 +49,7 @@ from ddarm_idic.core.model import default_urdf_path
 from ddarm_idic.core.simulation import ArmSimulator
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros import qos as Q
+from ddarm_idic.ros.executors import stops_on_sigint
 from ddarm_idic.ros.rclpy_internal import take
 
 #: A cycle later than this (s) integrates only this much: a process frozen for minutes does
@@ -178,6 +179,7 @@ class FakeArmDriver(Node):
                 f"peak_contact_force_N={self.peak_force:.6g}")
 
 
+@stops_on_sigint
 def main(args=None) -> int:
     try:
         rclpy.init(args=args)

@@ -18,20 +18,17 @@ import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
 
 from ddarm_idic.contract import topics as T
 from ddarm_idic.contract.model import joint_order
-from ddarm_idic.contract.simulator import (
-    NODE_NAME, PUBLISHED_TOPICS, simulator_cross_check, simulator_parameters,
-)
-from ddarm_idic.core.kinematics import end_effector_position, frame_rotation
+from ddarm_idic.contract.simulator import NODE_NAME, simulator_cross_check, simulator_parameters
+from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.simulation import ArmSimulator
 from ddarm_idic.ros import parameters as P
-from ddarm_idic.ros.executors import ignore_further_sigint
 from ddarm_idic.ros import qos as Q
-from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, serialized_publisher, take
-from ddarm_idic.ros.serialized import CDR_STAMP, joint_state_template, wrench_template
+from ddarm_idic.ros.executors import ignore_further_sigint, stops_on_sigint
+from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, take
+from ddarm_idic.ros.sim_outputs import SimOutputs
 from ddarm_idic.runtime.pacing import CommandWait, Pacer
 from ddarm_idic.runtime.sim_run import RunCounters, summary_line
 from ddarm_idic.runtime.sim_setup import (
@@ -68,8 +65,6 @@ class SimulatorNode(Node):
         self.dt_ns = int(round(1e9 / self.integration_rate))
         self.mode = values["mode"]
         self.system_clock = self.mode == "realtime" and values["stamp_clock"] == "system"
-        self._stamp_offset_ns = 0  # stamp = offset + sim time (system clock: set when running)
-        self.wrench_frame_id = arm.frame_id(values["wrench_frame"])
         self._apply_runtime(self.validation.current_values())
         try:
             q0 = start_configuration(arm, self.validation.current_values())
@@ -80,27 +75,13 @@ class SimulatorNode(Node):
                                 integrator=values["integrator"])
         self.sim.set_torque(np.zeros(arm.n))
 
-        # -- messages, serialized once and patched in place ---------------------------
-        self.state_template = joint_state_template(arm.joint_names)
-        self._position, self._velocity, self._effort = self.state_template.fields
-        self.wrench_template = wrench_template(values["wrench_frame"])
-        self._force_vector = self.wrench_template.fields[0]
-        self._force_nonzero = False  # whether the published force fields are non-zero
-        self._stamp_ns = 0  # the stamp of the current step's messages
-        self.clock_msg = Clock()
         self._zero_torque = np.zeros(arm.n)
         self._command_torque = np.zeros(arm.n)
         self._command_pending = False  # a valid command arrived since the last tick
         self.counts = RunCounters()
-
-        # -- ROS interfaces ----------------------------------------------------------
-        self.wrench_pub = Q.publisher(self, T.WRENCH)
-        self.state_pub = Q.publisher(self, T.JOINT_STATES)
-        self.clock_pub = Q.publisher(self, T.CLOCK)
-        self.driver_rate_wrench_pub = Q.publisher(self, T.DRIVER_RATE_WRENCH)
-        self.driver_rate_state_pub = Q.publisher(self, T.DRIVER_RATE_STATES)
-        self._publish_wrench = serialized_publisher(self.wrench_pub)
-        self._publish_state = serialized_publisher(self.state_pub)
+        self.outputs = SimOutputs(self, arm, self.sim, self.counts, self.dt_ns,
+                                  values["wrench_frame"], self.system_clock)
+        self.outputs.driver_rate_copies = self.driver_rate_copies
         self.command_sub = Q.subscription(self, T.COMMANDS, self._accept_command,
                                           T.COMMAND_READER_QOS)
 
@@ -125,6 +106,8 @@ class SimulatorNode(Node):
             math.ceil(round(self.duration * 1e9) / self.dt_ns) if self.duration > 0 else None
         )
         self.wall = contact_from(values)
+        if hasattr(self, "outputs"):
+            self.outputs.driver_rate_copies = self.driver_rate_copies
 
     def _on_applied(self, params):
         self._apply_runtime(self.validation.current_values())
@@ -187,64 +170,14 @@ class SimulatorNode(Node):
             self.sim.set_torque(self._command_torque)
             self._command_pending = False
 
-    # ------------------------------------------------------------------ publishing
-
-    def _publish_step(self):
-        """Wrench, then JointState, for the simulator's current step."""
-        sim = self.sim
-        stamp_ns = self._stamp_ns = self._stamp_offset_ns + sim.step_count * self.dt_ns
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        state, wrench = self.state_template, self.wrench_template
-        CDR_STAMP.pack_into(state.buffer, state.stamp_offset, sec, nanosec)
-        CDR_STAMP.pack_into(wrench.buffer, wrench.stamp_offset, sec, nanosec)
-        force = sim.force
-        if any(force.tolist()):  # ~10x cheaper than ndarray.any() for m = 2
-            self._contact(force, sim.step_count)
-        elif self._force_nonzero:
-            self._force_vector[:] = 0.0
-            self._force_nonzero = False
-        self._position[:] = sim.q
-        self._velocity[:] = sim.dq
-        self._effort[:] = sim.tau
-        self._publish_wrench(wrench.buffer)
-        self._publish_state(state.buffer)
-
-    def _contact(self, force, step):
-        """Fill the wrench with f (on the environment) expressed in wrench_frame."""
-        counts = self.counts
-        magnitude = float(np.sqrt(force @ force))
-        if magnitude > counts.peak_force:
-            counts.peak_force = magnitude
-        if counts.first_contact_ns is None:
-            counts.first_contact_ns = step * self.dt_ns
-        # the contact's force on the environment in the base frame (3), whatever the task rows
-        base = self.sim.contact_force
-        rotation = frame_rotation(self.arm, self.sim.q, self.wrench_frame_id)
-        self._force_vector[:] = rotation.T @ base
-        self._force_nonzero = True
-
-    def _publish_driver_rate(self):
-        """The control-rate copies of the current step's wrench and state (a tick)."""
-        if not self.driver_rate_copies:
-            return
-        self.driver_rate_wrench_pub.publish(bytes(self.wrench_template.buffer))
-        self.driver_rate_state_pub.publish(bytes(self.state_template.buffer))
-
-    def _publish_tick(self):
-        self._publish_step()
-        self._publish_driver_rate()
-        if not self.system_clock:
-            clock = self.clock_msg.clock
-            clock.sec, clock.nanosec = divmod(self._stamp_ns, 1_000_000_000)
-            self.clock_pub.publish(self.clock_msg)
-
     # ------------------------------------------------------------------ loops
 
     def run(self, executor):
         """Integrate until ``duration`` (returns True) or shutdown (raises)."""
-        self._wait_for_subscribers(executor, list(self.get_parameter("wait_for_subscribers").value))
+        self.outputs.wait_for_subscribers(
+            executor, list(self.get_parameter("wait_for_subscribers").value), self.get_logger())
         if self.mode == "realtime" and self.get_parameter("wait_for_peers").value:
-            self._wait_for_peers(executor)
+            self.outputs.wait_for_peers(executor, self.command_sub, self.get_logger())
         self.counts.wall_start = time.monotonic()
         if self.mode == "lockstep":
             self._run_lockstep(executor)
@@ -255,54 +188,6 @@ class SimulatorNode(Node):
         self.log_summary()
         return True
 
-    def _publishers_by_topic(self) -> dict:
-        """This node's publishers by their interface names (:data:`PUBLISHED_TOPICS`)."""
-        return dict(zip(PUBLISHED_TOPICS, (
-            self.state_pub, self.wrench_pub, self.clock_pub, self.driver_rate_state_pub,
-            self.driver_rate_wrench_pub)))
-
-    def _wait_for_subscribers(self, executor, topics):
-        """``wait_for_subscribers``: nothing is published (no t = 0 state, no /clock) until each
-        named writer is matched with a reader: a recorder matched after the first steps would miss
-        them (these writers are VOLATILE).  Matched, not merely seen in the graph: a reader only
-        gets what a writer sends after the writer has matched it."""
-        if not topics:
-            return
-        publishers = self._publishers_by_topic()
-        counts = lambda: {t: publishers[t].get_subscription_count() for t in topics}  # noqa: E731
-        text = lambda c: ", ".join(f"{t} {n}" for t, n in c.items())  # noqa: E731
-        since = reported = time.monotonic()
-        while min(counts().values()) < 1:
-            executor.spin_once(timeout_sec=0.01)
-            now = time.monotonic()
-            if now - reported >= RTF_LOG_PERIOD:
-                reported = now
-                self.get_logger().info(
-                    f"waiting {now - since:.0f} s for a matched subscriber of each of "
-                    f"{list(topics)} "
-                    f"(now: {text(counts())}) before the first step (wait_for_subscribers)")
-        self.get_logger().info(
-            f"subscribers matched after {time.monotonic() - since:.2f} s ({text(counts())}); "
-            "starting")
-
-    def _peers_matched(self) -> bool:
-        state_pub = self.driver_rate_state_pub if self.driver_rate_copies else self.state_pub
-        return (self.command_sub.get_publisher_count() >= 1
-                and state_pub.get_subscription_count() >= 1
-                and (self.system_clock or self.clock_pub.get_subscription_count() >= 2))
-
-    def _wait_for_peers(self, executor):
-        """``wait_for_peers``: serve parameters until discovery has matched the controller (and,
-        on sim time, the trajectory node's /clock), then start; a real-time simulator that ran
-        before would integrate seconds of the run with nobody commanding or planning it."""
-        self.get_logger().info(
-            "realtime: waiting for the controller and the /clock subscribers before starting")
-        since = time.monotonic()
-        while not self._peers_matched():
-            executor.spin_once(timeout_sec=0.05)
-        self.get_logger().info(
-            f"realtime: peers matched after {time.monotonic() - since:.2f} s; starting")
-
     def _driver_period_steps(self) -> int:
         """Integration steps per driver period of the real-time modes (1 ms of sim time)."""
         return max(1, int(round(self.integration_rate / REALTIME_COMMAND_RATE)))
@@ -312,7 +197,7 @@ class SimulatorNode(Node):
 
     def _run_lockstep(self, executor):
         sim = self.sim
-        publish_step = self._publish_step
+        publish_step = self.outputs.step
         step = sim.step
         self._serve_at = time.monotonic()
         # the command subscription alone, waited on in C: an executor turn costs ~0.5 ms of
@@ -321,7 +206,7 @@ class SimulatorNode(Node):
             while True:
                 # Tick: drop commands that arrived before this tick state, then publish it.
                 self._take_commands(discard=True)
-                self._publish_tick()
+                self.outputs.tick()
                 if self._done():
                     return
                 torque = self._wait_for_command(executor, commands)
@@ -350,7 +235,7 @@ class SimulatorNode(Node):
             if self._command_pending:
                 break
             if wait.republish_due(now):
-                self._publish_tick()
+                self.outputs.tick()
             expired = wait.expired(now)
             if expired:
                 if expired == 2:  # the first time in this wait
@@ -374,13 +259,13 @@ class SimulatorNode(Node):
 
     def _run_realtime(self, executor):
         sim = self.sim
-        publish_step = self._publish_step
+        publish_step = self.outputs.step
         step = sim.step
         substeps = self.substeps
         poll = self._driver_period_steps()
         pacer = Pacer(self.dt_ns * 1e-9, sim.step_count, time.monotonic(), RTF_LOG_PERIOD)
         while True:
-            self._publish_tick()
+            self.outputs.tick()
             if self._done():
                 return
             for i in range(substeps):
@@ -419,7 +304,7 @@ class SimulatorNode(Node):
         sim = self.sim
         poll = self._driver_period_steps()
         pacer = Pacer(self.dt_ns * 1e-9, sim.step_count, time.monotonic(), RTF_LOG_PERIOD)
-        self._stamp_offset_ns = time.time_ns() - sim.step_count * self.dt_ns
+        self.outputs.stamp_offset_ns = time.time_ns() - sim.step_count * self.dt_ns
         while True:
             target = pacer.due(sim.step_count)
             now = time.monotonic()
@@ -428,16 +313,16 @@ class SimulatorNode(Node):
                 now = time.monotonic()
             if now - target > 2 * REALTIME_COMMAND_RATE ** -1:
                 pacer.fell_behind(now, sim.step_count)
-            self._publish_step()  # the state of this driver period, on time
+            self.outputs.step()  # the state of this driver period, on time
             if sim.step_count % self.substeps == 0:
-                self._publish_driver_rate()
+                self.outputs.driver_rate()
             if self._done():
                 return
             self._apply_newest_command()
             for i in range(poll):
                 sim.step()
                 if i < poll - 1:
-                    self._publish_step()
+                    self.outputs.step()
             window = pacer.window(now, sim.step_count)
             if window:
                 if window[2]:
@@ -457,6 +342,7 @@ class SimulatorNode(Node):
         (logger or self.get_logger()).info(summary_line(self.summary()))
 
 
+@stops_on_sigint
 def main(args=None) -> int:
     try:
         rclpy.init(args=args)
@@ -481,8 +367,8 @@ def main(args=None) -> int:
         if rclpy.ok():
             raise
         # the context was shut down (SIGINT/SIGTERM) while publishing: a normal stop
-        interrupted = True
         ignore_further_sigint()
+        interrupted = True
     finally:
         if node is not None:
             node.destroy_node()

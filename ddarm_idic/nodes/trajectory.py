@@ -34,7 +34,7 @@ from ddarm_idic.core.pose_path import PathError, PosePath, poses_from_flat
 from ddarm_idic.core.trajectory import CirclePath, SpatialCircle
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros import qos as Q
-from ddarm_idic.ros.executors import ignore_further_sigint, make_executor
+from ddarm_idic.ros.executors import ignore_further_sigint, make_executor, stops_on_sigint
 
 
 def sample_times_ns(duration: float, sample_rate: float) -> list:
@@ -263,6 +263,7 @@ class TrajectoryNode(Node):
             self.publish()
 
 
+@stops_on_sigint
 def main(args=None) -> int:
     try:
         rclpy.init(args=args)

@@ -9,6 +9,7 @@ controller, the trajectory node and bringup serve.  ``DDARM_IDIC_EXECUTOR=single
 
 from __future__ import annotations
 
+import functools
 import os
 import signal
 
@@ -34,6 +35,22 @@ def ignore_further_sigint():
     pending KeyboardInterrupt would then fire inside destroy_node.  Ignoring SIGINT from here
     on drops it (SIGTERM and SIGKILL still work)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def stops_on_sigint(main):
+    """``main`` of a node for which a Ctrl-C is a normal stop wherever it lands: rclpy's handler
+    can be seen shutting the context down first, so its KeyboardInterrupt may fire after ``main``
+    handled the stop (inside its ``except`` or ``finally``, before :func:`ignore_further_sigint`)
+    and escaped as a traceback with exit status -2. The stop was handled: exit 0."""
+
+    @functools.wraps(main)
+    def guarded(args=None) -> int:
+        try:
+            return main(args)
+        except KeyboardInterrupt:
+            return 0
+
+    return guarded
 
 
 class DrainedCallbackGroup(CallbackGroup):
