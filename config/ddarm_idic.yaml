@@ -32,7 +32,10 @@ simulator:
     wrench_frame: ee_link          # frame the /ft_sensor/wrench is expressed in
     driver_rate_copies: true       # tick state and wrench again on /simulator/driver_rate/* (the controller's inputs under bringup)
     wait_for_peers: false          # realtime: start the clock once the controller and the trajectory node are matched (bringup sets it)
-    wait_for_subscribers: []       # topics that need a matched reader before the first step (bringup --record: the 25 kHz ones the recorder records)
+    wait_for_subscribers: []       # topics that need a matched reader before the first step (bringup --record-over-dds: the 25 kHz ones the recorder records)
+    record: ""                     # in-process recording into this bag (bringup --record); empty: none
+    record_topics: []              # its topics; empty: the recorder's default topics
+    record_storage: mcap           # mcap | sqlite3
 
 idic_controller:
   ros__parameters:

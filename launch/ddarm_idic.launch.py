@@ -7,7 +7,9 @@
 
 Arguments: ``params_file`` (default: the installed config/ddarm_idic.yaml), ``mode``
 (lockstep | realtime; the controller runs in the same mode), ``duration``
-(s of sim time, 0 = forever), ``record`` (bag path; empty = no recorder).
+(s of sim time, 0 = forever), ``record`` (bag path; empty = no recording), ``record_over_dds``
+(false: the simulator records in its own process, its ``record`` parameter, as ``bringup
+--record``; true: a ``recorder`` process records every topic over DDS, ``--record-over-dds``).
 
 Same start order, gating and shutdown as ``bringup`` (ddarm_idic/cli/bringup.py):
 
@@ -19,17 +21,18 @@ Same start order, gating and shutdown as ``bringup`` (ddarm_idic/cli/bringup.py)
   trajectory, controller, then the simulator once the controller publishes
   ``/effort_controller/commands`` (a real-time simulator waits for nobody).  That wait is
   done by ``launch_gate`` (a short process, ddarm_idic/cli/launch_gate.py); the simulator
-  starts when it exits 0.  With ``record``, the simulator publishes nothing before the
-  recorder is matched on the 25 kHz topics it records (``wait_for_subscribers``): the bag has
-  every step from t = 0.
+  starts when it exits 0.  With ``record`` and ``record_over_dds``, the simulator publishes
+  nothing before the recorder is matched on the 25 kHz topics it records
+  (``wait_for_subscribers``): the bag has every step from t = 0.
 * discovery: every process gets bringup's Fast DDS discovery profile
   (config/fastdds_discovery.xml, as FASTRTPS_DEFAULT_PROFILES_FILE) unless another RMW or a
   profile of the user's is set (ddarm_idic/ros/discovery_profile.py).
 * shutdown when any node exits (OnProcessExit): the simulator ending with code 0 (its
   ``duration`` reached) shuts down after LAST_MESSAGES_S (the controller's last messages);
   any other exit (a controller exiting with code 2, a crash) shuts down at once.
-* signals: SIGINT first; SIGTERM after SIGINT_TIMEOUT_S (the recorder: RECORDER_SIGINT_TIMEOUT_S,
-  room for its final drain and closing the bag), SIGKILL after SIGTERM_TIMEOUT_S more.
+* signals: SIGINT first; SIGTERM after SIGINT_TIMEOUT_S (the process writing the bag, recorder or
+  recording simulator: RECORDER_SIGINT_TIMEOUT_S, room for its final drain and closing the bag),
+  SIGKILL after SIGTERM_TIMEOUT_S more.
 
 Topic remaps: add ``(from, to)`` pairs to REMAPPINGS; they apply to the node and, for the
 topics the gates watch, to ``launch_gate --topic``.
@@ -106,9 +109,17 @@ def recording_gate(params_file, record):
     return {"wait_for_subscribers": topics} if topics else {}
 
 
-def ros_node(name, parameters):
+def in_process_recording(params_file, record):
+    """The simulator's record parameters (ddarm_idic/cli/recording_gate.py, bringup --record)."""
+    from ddarm_idic.cli.recording_gate import in_process
+
+    return in_process(params_file, record) if record else {}
+
+
+def ros_node(name, parameters, writes_bag=False):
     """A Node action of this package: executable = node name, its remaps and stop timeouts."""
-    sigint_timeout = RECORDER_SIGINT_TIMEOUT_S if name == "recorder" else SIGINT_TIMEOUT_S
+    writes_bag = writes_bag or name == "recorder"
+    sigint_timeout = RECORDER_SIGINT_TIMEOUT_S if writes_bag else SIGINT_TIMEOUT_S
     return Node(
         additional_env=discovery_environment(),
         package=PACKAGE,
@@ -171,19 +182,24 @@ def launch_setup(context):
     mode = LaunchConfiguration("mode").perform(context)
     duration = float(LaunchConfiguration("duration").perform(context))
     record = LaunchConfiguration("record").perform(context)
+    over_dds = bool(record) and LaunchConfiguration("record_over_dds").perform(context) == "true"
     lockstep = mode == "lockstep"
 
     nodes = {
         "trajectory": ros_node("trajectory", [params_file]),
-        # with a recorder: no step before it is matched on the 25 kHz topics it records (bringup's rule)
-        "simulator": ros_node("simulator", [params_file, {"mode": mode, "duration": duration,
-                                                          **recording_gate(params_file, record)}]),
+        # with a recorder: no step before it is matched on the 25 kHz topics it records (bringup's
+        # rule); without one the simulator records the bag itself (bringup --record)
+        "simulator": ros_node("simulator", [params_file, {
+            "mode": mode, "duration": duration,
+            **(recording_gate(params_file, record) if over_dds
+               else in_process_recording(params_file, record))}],
+            writes_bag=bool(record) and not over_dds),
         # lockstep: no tick before the reference, whatever the discovery order (bringup's rule)
         "idic_controller": ros_node(
             "idic_controller", [params_file, {"mode": "lockstep", "wait_for_reference": True} if lockstep
                                 else {"mode": "realtime"}]),
     }
-    if record:
+    if over_dds:
         nodes["recorder"] = ros_node("recorder", [params_file, {"output": record}])
 
     # bringup's order: lockstep all together (the controller's wait_for_reference), the
@@ -216,6 +232,10 @@ def generate_launch_description():
         DeclareLaunchArgument("duration", default_value="0.0",
                               description="s of sim time before the simulator exits; 0 runs forever"),
         DeclareLaunchArgument("record", default_value="",
-                              description="bag path for the recorder; empty: no recording"),
+                              description="bag path; empty: no recording"),
+        DeclareLaunchArgument("record_over_dds", default_value="false",
+                              description="false: the simulator records in its own process; "
+                                          "true: a recorder process, every topic over DDS",
+                              choices=["false", "true"]),
         OpaqueFunction(function=launch_setup),
     ])

@@ -36,9 +36,12 @@ class TopicRecord:
     received: int = 0
     written: int = 0
     sequence: SequenceTracker = field(default_factory=SequenceTracker)
+    #: a MessageFeed (bag/step_feed.py) when the recorder's own process hands the topic over
+    #: (in-process recording): no subscription, nothing to lose, one publisher
+    feed: object = None
 
     def summary(self) -> dict:
-        return {
+        out = {
             "type": self.msgtype,
             "received": self.received,
             "written": self.written,
@@ -46,6 +49,10 @@ class TopicRecord:
             "before_first": self.sequence.missed_at_start,
             "publishers_seen": len(self.sequence.streams),
         }
+        if self.feed is not None:
+            out["publishers_seen"] = 1 if self.received else 0
+            out["in_process"] = True
+        return out
 
 
 def recording_summary(bag, storage, history, queue_depth, records: dict, busy: float,
@@ -75,7 +82,8 @@ def summary_text(verb: str, summary: dict) -> tuple[str, str | None]:
         lines.append(
             f"  {name}: received {t['received']}, written {t['written']}, lost {t['lost']}"
             + (f", {t['before_first']} published before the first recorded one"
-               if t["before_first"] else ""))
+               if t["before_first"] else "")
+            + (" (in-process)" if t.get("in_process") else ""))
     if summary["not_recorded"]:
         lines.append(f"  no messages: {', '.join(summary['not_recorded'])}")
     if summary["busy_seconds"] > 0:

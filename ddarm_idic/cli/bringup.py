@@ -1,11 +1,13 @@
 """`bringup`: start the ddarm_idic nodes as separate processes and stop them all cleanly.
 
-Starts ``trajectory``, ``simulator`` and ``idic_controller`` (and first ``recorder``
-with ``--record PATH``), each with ``--ros-args --params-file CONFIG``; in lockstep all at
-once (their start-ups overlap), the controller with ``wait_for_reference`` (the paused
-simulator stamps the path from t = 0, and the controller has it from its first tick,
-whatever the order in which start-up and discovery deliver the simulator's first state and
-the reference), and with ``--record`` the simulator with ``wait_for_subscribers`` set to the
+Starts ``trajectory``, ``simulator`` and ``idic_controller``, each with ``--ros-args
+--params-file CONFIG``; in lockstep all at once (their start-ups overlap), the controller with
+``wait_for_reference`` (the paused simulator stamps the path from t = 0, and the controller has
+it from its first tick, whatever the order in which start-up and discovery deliver the
+simulator's first state and the reference).  ``--record PATH`` records a bag from within the
+simulator's process (its ``record`` parameter: the 25 kHz topics go to the bag writer without
+DDS; docs/recording.md, "In-process recording"); with ``--record-over-dds`` the ``recorder``
+process is started first instead and the simulator gets ``wait_for_subscribers`` set to the
 25 kHz topics the recorder records (no step before the recorder is matched on them, so the bag
 has every step from t = 0; :mod:`ddarm_idic.cli.recording_gate`):
 
@@ -60,7 +62,7 @@ from pathlib import Path
 
 from ddarm_idic.contract import topics as T
 from ddarm_idic.ros.discovery_profile import PROFILE_VARIABLE, discovery_profile
-from ddarm_idic.cli.recording_gate import recorded_state_topics
+from ddarm_idic.cli.recording_gate import in_process, recorded_state_topics
 
 NODES = ("trajectory", "idic_controller", "simulator")
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -310,13 +312,18 @@ class Bringup:
         base = lambda name: [str(bin_dir / name), "--ros-args", "--params-file", config]  # noqa: E731
         lockstep = a.mode == "lockstep"
         cmds = []
-        if a.record:
+        over_dds = bool(a.record) and a.record_over_dds
+        if over_dds:
             cmds.append(("recorder", base("recorder") + ["-p", f"output:={a.record}"]))
         cmds.append(("trajectory", base("trajectory")))
         sim = base("simulator") + ["-p", f"mode:={a.mode}"]
-        gated = recorded_state_topics(a.params_file) if a.record else []
+        gated = recorded_state_topics(a.params_file) if over_dds else []
         if gated:  # the recorder starts with the others: no step before it is matched
             sim += ["-p", f"wait_for_subscribers:=[{','.join(gated)}]"]
+        if a.record and not over_dds:  # the recorder inside the simulator's process
+            for name, value in in_process(a.params_file, a.record).items():
+                text = f"[{','.join(value)}]" if isinstance(value, list) else value
+                sim += ["-p", f"{name}:={text}"]
         if lockstep:  # the control-rate copies once the controller has the reference (start())
             sim += ["-p", "driver_rate_copies:=false"]
         else:  # the real-time clock starts once discovery has connected controller and trajectory
@@ -343,8 +350,9 @@ class Bringup:
         does not tick before it has that reference, and gets no state before bringup turns the
         simulator's copies on (once the controller logs the reference), so its first tick is
         the t = 0 state with the path whatever the order of the start-ups and of discovery.
-        With ``--record`` the simulator publishes nothing before the recorder is matched
-        (``wait_for_subscribers``).  Realtime: the simulator once the controller is up.
+        With ``--record-over-dds`` the simulator publishes nothing before the recorder is
+        matched (``wait_for_subscribers``); with ``--record`` alone it records itself.
+        Realtime: the simulator once the controller is up.
         Returns False when a signal or a dead child interrupted the wait.
         """
         commands = self.commands(bin_dir)
@@ -385,17 +393,24 @@ class Bringup:
     def say(self, text):
         print(f"[bringup] {text}", flush=True)
 
+    def records(self, child) -> bool:
+        """Whether ``child`` writes the bag: the recorder, or the simulator recording in-process."""
+        return child.name == "recorder" or (
+            child.name == "simulator" and bool(self.args.record) and not self.args.record_over_dds)
+
     def stop_all(self):
-        """SIGINT, then SIGTERM, then SIGKILL; the recorder last and with more time to close its bag."""
+        """SIGINT, then SIGTERM, then SIGKILL; the process writing the bag last and with more
+        time to close it."""
         a = self.args
         groups = [
-            [c for c in self.children if c.name != "recorder"],
-            [c for c in self.children if c.name == "recorder"],
+            [c for c in self.children if not self.records(c)],
+            [c for c in self.children if self.records(c)],
         ]
         clean = True
         for group in groups:
             stages = (
-                (signal.SIGINT, a.sigint_timeout * (4.0 if group and group[0].name == "recorder" else 1.0)),
+                (signal.SIGINT,
+                 a.sigint_timeout * (4.0 if group and self.records(group[0]) else 1.0)),
                 (signal.SIGTERM, a.sigterm_timeout),
                 (signal.SIGKILL, 5.0),
             )
@@ -554,7 +569,8 @@ class Bringup:
 
     def run(self) -> int:
         a = self.args
-        bin_dir = find_executable_dir(NODES + (("recorder",) if a.record else ()))
+        bin_dir = find_executable_dir(
+            NODES + (("recorder",) if a.record and a.record_over_dds else ()))
         self.install_signal_handlers()
         lockstep = a.mode == "lockstep"
         if not lockstep:  # realtime: the simulator starts once bringup sees the controller
@@ -659,7 +675,11 @@ def build_parser():
     parser.add_argument("--duration", type=float, default=None, metavar="SIM_SECONDS",
                         help="stop the simulator after this much sim time, then everything")
     parser.add_argument("--record", default=None, metavar="PATH",
-                        help="also start the recorder writing the bag to PATH")
+                        help="record a bag into PATH, from within the simulator's process "
+                             "(its record parameter: the 25 kHz topics without DDS)")
+    parser.add_argument("--record-over-dds", action="store_true",
+                        help="with --record: start the recorder process instead, which "
+                             "receives every topic over DDS (the way a real arm is recorded)")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help="write metrics_nodes.json into DIR")
     parser.add_argument("--match-timeout", type=float, default=30.0,
@@ -667,7 +687,8 @@ def build_parser():
                              "simulator's copies on anyway, (realtime) for the controller before "
                              "starting the simulator anyway")
     parser.add_argument("--sigint-timeout", type=float, default=3.0,
-                        help="s to wait after SIGINT before SIGTERM (the recorder gets 4x)")
+                        help="s to wait after SIGINT before SIGTERM (the process writing the "
+                             "bag gets 4x)")
     parser.add_argument("--sigterm-timeout", type=float, default=1.5,
                         help="s to wait after SIGTERM before SIGKILL")
     return parser

@@ -1,10 +1,13 @@
-"""Which of the simulator's 25 kHz topics the recorder of a parameter file records.
+"""What the recorder of a parameter file records: the simulator's 25 kHz topics it waits for, and
+the simulator's in-process recording parameters.
 
-``bringup --record`` and the launch file with ``record:=`` start the recorder together with the
-simulator and set the simulator's ``wait_for_subscribers`` to these topics: no step before the
-recorder is matched on each of them, so the bag has every step from t = 0.  Only the topics the
-recorder reads and nobody else does in the simulated setup (the controller takes the simulator's
-control-rate copies): a topic the recorder does not record would hold the simulator forever.
+``bringup --record-over-dds`` and the launch file with ``record_over_dds:=true`` start the
+recorder together with the simulator and set the simulator's ``wait_for_subscribers`` to these
+topics: no step before the recorder is matched on each of them, so the bag has every step from
+t = 0.  Only the topics the recorder reads and nobody else does in the simulated setup (the
+controller takes the simulator's control-rate copies): a topic the recorder does not record
+would hold the simulator forever.  ``bringup --record`` (in-process, the default) gives the
+simulator the recorder's ``topics`` and ``storage`` of the file instead (:func:`in_process`).
 Kept free of heavy imports: the launch file imports it.
 """
 
@@ -18,9 +21,9 @@ from ddarm_idic.contract.topics import STATE_TOPICS as _STATE_TOPICS
 STATE_TOPICS = tuple(topic.name for topic in _STATE_TOPICS)
 
 
-def recorder_topics(params_file) -> list | None:
-    """The recorder's ``topics`` in ``params_file`` (its own section over ``/**``), or None when
-    the file sets none (the recorder's default topics apply) or cannot be read (the nodes then
+def recorder_parameter(params_file, parameter: str):
+    """The recorder's ``parameter`` in ``params_file`` (its own section over ``/**``), or None
+    when the file sets none (the recorder's default applies) or cannot be read (the nodes then
     stop with their own error)."""
     import yaml
 
@@ -30,14 +33,34 @@ def recorder_topics(params_file) -> list | None:
         return None
     if not isinstance(config, dict):
         return None
-    topics = None
+    found = None
     for key in sorted(config, key=lambda k: k.strip("/") != "**"):  # "/**" first, the node's own last
         name = key.strip("/")
         if name == "**" or name.split("/")[-1] == "recorder":
-            value = ((config[key] or {}).get("ros__parameters") or {}).get("topics")
+            value = ((config[key] or {}).get("ros__parameters") or {}).get(parameter)
             if value is not None:
-                topics = list(value)
-    return topics
+                found = value
+    return found
+
+
+def recorder_topics(params_file) -> list | None:
+    """The recorder's ``topics`` in ``params_file``, or None (see :func:`recorder_parameter`)."""
+    topics = recorder_parameter(params_file, "topics")
+    return list(topics) if topics is not None else None
+
+
+def in_process(params_file, record: str) -> dict:
+    """The simulator's parameters for an in-process recording into ``record``: the path, and
+    the recorder's ``topics`` and ``storage`` where ``params_file`` sets them (the same file
+    records the same topics either way)."""
+    values = {"record": str(record)}
+    topics = recorder_topics(params_file)
+    if topics is not None:
+        values["record_topics"] = topics
+    storage = recorder_parameter(params_file, "storage")
+    if storage is not None:
+        values["record_storage"] = storage
+    return values
 
 
 def recorded_state_topics(params_file) -> list:

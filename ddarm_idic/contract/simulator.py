@@ -15,6 +15,7 @@ from .parameters import (
     Spec, direction, empty_or, finite, in_range, length, non_negative, one_of, positive,
     unit_quaternion,
 )
+from .recorder import STORAGES, absolute_names
 
 NODE_NAME = "simulator"
 MODES = ("lockstep", "realtime")
@@ -98,10 +99,21 @@ def simulator_parameters(arm) -> list:
           "subscription before anything is published (no t = 0 state, no /clock), so that a "
           "recorder started with the simulator gets every step whatever discovery's timing; the "
           "wait is logged every 5 s; any subscriber counts, so name topics only the recorder "
-          "reads: bringup --record sets the 25 kHz topics the recorder records; empty: no wait",
+          "reads: bringup --record-over-dds sets the 25 kHz topics the recorder records; empty: no "
+          "wait",
           published_topics_check, True, type="string_array"),
         S("wrench_frame", "ee_link", "frame /ft_sensor/wrench is expressed in (the force acts at "
           "the ee_frame origin)", frame_check, True),
+        S("record", "", "bag folder to record into from this process (in-process recording, "
+          "docs/recording.md): /joint_states and /ft_sensor/wrench go to the bag writer as the "
+          "bytes published, every step with its stamp, no DDS in between; the other "
+          "record_topics are subscribed as the recorder does. The recorder's rules for the "
+          "path (never overwritten; a missing or unwritable folder is refused: exit code 2); "
+          "empty: no recording (bringup --record sets it)", read_only=True),
+        S("record_topics", [], "topics of the in-process recording (absolute names); empty: the "
+          "recorder's default topics", empty_or(absolute_names), True, type="string_array"),
+        S("record_storage", "mcap", "storage plugin of the in-process recording",
+          one_of(STORAGES), True, constraints=" | ".join(STORAGES)),
     ]
 
 

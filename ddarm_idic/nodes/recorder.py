@@ -50,6 +50,7 @@ from ddarm_idic.ros.executors import DrainedCallbackGroup
 from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, serialized_taker
 
 WAIT_TIMEOUT_NS = 100_000_000  # drain thread wake-up at least every 0.1 s (discovery, reports)
+FEED_WAIT_NS = 20_000_000  # ... every 20 ms with in-process feeds (batches of ~1000 steps at most)
 #: s of wall time a drain round lasts at least: the queues fill meanwhile, so that a round takes
 #: batches of tens to hundreds of messages, not one message per wake-up (whose wait set, clock
 #: and per-topic overhead would cost more than the message); the DDS readers buffer meanwhile
@@ -65,9 +66,15 @@ CHECKPOINT_BYTES = RESERVE_BYTES // 2
 
 
 class BagRecorder(Node):
-    """Records ``topics`` into the bag ``output``; see the module docstring."""
+    """Records ``topics`` into the bag ``output``; see the module docstring.
 
-    def __init__(self, **kwargs):
+    Composed into another node's process (the simulator's ``record``, docs/recording.md,
+    "In-process recording"): ``feeds`` are :class:`~ddarm_idic.bag.step_feed.MessageFeed` of
+    topics that process hands over itself (recorded from the feed with its stamps, not
+    subscribed); ``clock_ns``, a callable giving that process's sim time in ns, replaces the
+    node's clock for the receive time of the subscribed topics."""
+
+    def __init__(self, feeds=(), clock_ns=None, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         P.declare_use_sim_time(self, True)  # bag timestamps on the simulator's clock
         v = P.declare_specs(self, RECORDER_PARAMETERS)
@@ -83,6 +90,11 @@ class BagRecorder(Node):
         self.queue_depth, self.max_batch = v["queue_depth"], v["max_batch"]
         self.discovery_period, self.report_period = v["discovery_period"], v["report_period"]
         self.topics = {name: None for name in v["topics"]}
+        for feed in feeds:
+            record = TopicRecord(feed.topic, feed.msgtype, True, False)
+            record.feed = feed
+            self.topics[feed.topic] = record
+        self._clock_ns = clock_ns
         self._group = DrainedCallbackGroup()
         self._wake = GuardCondition(callback=None, callback_group=None)
         self._stop = threading.Event()
@@ -112,17 +124,24 @@ class BagRecorder(Node):
         before any publisher exists: a recorder started first matches the simulator as early as
         the controller does, and the controller's TRANSIENT_LOCAL record is replayed to it.
         Other topics are subscribed when the graph shows a publisher (:meth:`_discover`)."""
-        for name in self.topics:
+        for name, record in self.topics.items():
             topic = T.BY_NAME.get(name)
-            if topic is not None:
+            if topic is not None and record is None:
                 self._subscribe(name, topic.type, True, topic.qos.durability == "transient_local")
         self._thread.start()
         self._opened.wait(timeout)
         if self.error:
             raise P.StartupError(self.error)
+        fed = [name for name, r in self.topics.items() if r and r.feed is not None]
         self.get_logger().info(
             f"recording {len(self.topics)} topics into {self.bag_path} ({self.storage}, "
-            f"{self.history} depth {self.queue_depth})")
+            f"{self.history} depth {self.queue_depth})"
+            + (f"; {', '.join(fed)} handed over in-process" if fed else ""))
+
+    def subscription_of(self, name):
+        """The subscription recording topic ``name``, or None (not subscribed, or fed)."""
+        record = self.topics.get(name)
+        return record.subscription if record else None
 
     def request_stop(self, *_signal_args):
         """Signal handler: stop recording; the next signal gets the default behaviour."""
@@ -217,7 +236,7 @@ class BagRecorder(Node):
         """Subscribe topics that now have publishers; re-subscribe if our QoS cannot match them."""
         graph = None
         for name, record in list(self.topics.items()):
-            if record is False:
+            if record is False or (record is not None and record.feed is not None):
                 continue
             if record is not None and record.received:
                 continue
@@ -264,6 +283,14 @@ class BagRecorder(Node):
     def _drain(self):
         context = self.context
         clock = self.get_clock()
+        if self._clock_ns is not None:
+            now_ns = self._clock_ns
+        else:
+            def now_ns():
+                return clock.now().nanoseconds
+        fed = [r for r in self.topics.values() if r and r.feed is not None]
+        # with feeds, wake up for them even when no subscribed topic has a message
+        timeout_ns = FEED_WAIT_NS if fed else WAIT_TIMEOUT_NS
         next_discovery = next_report = time.monotonic()
         next_checkpoint = next_discovery + CHECKPOINT_PERIOD_S
         round_start = next_discovery
@@ -272,20 +299,26 @@ class BagRecorder(Node):
             while True:
                 if self._subscriptions_changed:
                     stack.close()
-                    records = [r for r in self.topics.values() if r]
+                    records = [r for r in self.topics.values() if r and r.feed is None]
                     # the wait set keeps the subscriptions alive while the takers use them
                     wait_set = stack.enter_context(SubscriptionWaitSet(
                         context, [r.subscription for r in records], [self._wake]))
                     takers = [serialized_taker(r.subscription) for r in records]
                     self._subscriptions_changed = False
-                wait_set.wait(WAIT_TIMEOUT_NS)
+                try:
+                    wait_set.wait(timeout_ns)
+                except Exception:
+                    if context.ok():
+                        raise
+                    # the host process was shut down (in-process recording): final drain
                 stopping = self._stop.is_set() or not context.ok()
                 if not stopping:
                     rest = round_start + ROUND_PERIOD_S - time.monotonic()
                     if rest > 0.0:
                         self._stop.wait(rest)  # a stop request ends it early
                 round_start = time.monotonic()
-                self._take_round(records, takers, clock,
+                sim_time = self._clock_ns is not None or clock.ros_time_is_active
+                self._take_round(records, takers, fed, now_ns, sim_time,
                                  until=time.monotonic() + FINAL_DRAIN_S if stopping else None)
                 if stopping:
                     return
@@ -308,21 +341,26 @@ class BagRecorder(Node):
             conn.commit()
         self._uncommitted = 0
 
-    def _take_round(self, records, takers, clock, until=None):
-        """Take up to ``max_batch`` queued messages per topic and write them.
+    def _take_round(self, records, takers, fed, now_ns, sim_time, until=None):
+        """Take up to ``max_batch`` queued messages per subscribed topic, and what the
+        ``fed`` topics' feeds hold, and write them.
 
         With ``until`` (a time.monotonic() deadline) repeat until the queues are empty.
 
-        The bag timestamp is the receive time on the node clock: with sim time the clock
-        read once per round (sim time advances only with /clock), else the rmw receive
-        time of each message (system time, which is then the node's ROS time).
+        The bag timestamp of a subscribed topic's message is the receive time on the node
+        clock (``now_ns``): with sim time the clock read once per round (sim time advances
+        only with /clock), else the rmw receive time of each message (system time, which is
+        then the node's ROS time). A fed message keeps the stamp it was handed over with.
         """
-        sim_time = clock.ros_time_is_active
         started = time.perf_counter()
+        subscribed = True
         while True:
-            round_now = clock.now().nanoseconds
             took = 0
-            for record, take in zip(records, takers):
+            if subscribed and not self.context.ok():
+                # shut down (the host process's Ctrl-C): the feeds are still drained
+                subscribed = False
+            round_now = now_ns() if subscribed else 0
+            for record, take in zip(records, takers) if subscribed else ():
                 batch = []
                 seq_add = record.sequence.add
                 for _ in range(self.max_batch):
@@ -335,17 +373,13 @@ class BagRecorder(Node):
                     batch.append((stamp, data))
                 if not batch:
                     continue
-                record.received += len(batch)
                 took += len(batch)
-                connection = record.connection or self._connection(record)
-                if self._batch_writer is not None:
-                    self._batch_writer.write(connection, batch)
-                else:
-                    write = self.writer.write
-                    for stamp, data in batch:
-                        write(connection, stamp, data)
-                        self._uncommitted += len(data)
-                record.written += len(batch)
+                self._write(record, batch)
+            for record in fed:
+                batch = record.feed.take()
+                if batch:
+                    took += len(batch)
+                    self._write(record, batch)
             if took:
                 now = time.perf_counter()
                 self._busy += now - started
@@ -354,6 +388,19 @@ class BagRecorder(Node):
                 self._last_take = started = now
             if until is None or not took or time.monotonic() > until:
                 return
+
+    def _write(self, record, batch):
+        """Write ``batch``, a list of (bag timestamp ns, serialized bytes), on ``record``."""
+        record.received += len(batch)
+        connection = record.connection or self._connection(record)
+        if self._batch_writer is not None:
+            self._batch_writer.write(connection, batch)
+        else:
+            write = self.writer.write
+            for stamp, data in batch:
+                write(connection, stamp, data)
+                self._uncommitted += len(data)
+        record.written += len(batch)
 
     # ------------------------------------------------------------------ shutdown
 
@@ -372,10 +419,13 @@ class BagRecorder(Node):
 
     def _log_counts(self, verb, summary=None):
         text, warning = summary_text(verb, summary or self.summary())
+        # the node's logger would publish to /rosout on a context already shut down (a Ctrl-C
+        # of the simulator that hosts an in-process recording)
+        logger = self.get_logger() if self.context.ok() else rclpy.logging.get_logger(NODE_NAME)
         # rclpy fixes the severity per call site, hence one call per level
-        self.get_logger().info(text)
+        logger.info(text)
         if warning:
-            self.get_logger().warning(warning)
+            logger.warning(warning)
 
 
 def main(args=None) -> int:

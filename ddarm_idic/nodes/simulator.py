@@ -65,6 +65,10 @@ class SimulatorNode(Node):
         self.dt_ns = int(round(1e9 / self.integration_rate))
         self.mode = values["mode"]
         self.system_clock = self.mode == "realtime" and values["stamp_clock"] == "system"
+        #: (bag path, topics, storage) of the in-process recording, None: none (main starts it)
+        self.record = ((values["record"], values["record_topics"], values["record_storage"])
+                       if values["record"] else None)
+        self.recording = None  # the InProcessRecording, once started
         self._apply_runtime(self.validation.current_values())
         try:
             q0 = start_configuration(arm, self.validation.current_values())
@@ -172,8 +176,17 @@ class SimulatorNode(Node):
 
     # ------------------------------------------------------------------ loops
 
+    def start_recording(self, executor):
+        """The in-process recording of ``record`` (its recorder node served by ``executor``)."""
+        from ddarm_idic.nodes.in_process_recording import InProcessRecording
+
+        self.recording = InProcessRecording(self, *self.record)
+        executor.add_node(self.recording.recorder)
+
     def run(self, executor):
         """Integrate until ``duration`` (returns True) or shutdown (raises)."""
+        if self.recording is not None:
+            self.recording.wait_ready(executor, self.get_logger())
         self.outputs.wait_for_subscribers(
             executor, list(self.get_parameter("wait_for_subscribers").value), self.get_logger())
         if self.mode == "realtime" and self.get_parameter("wait_for_peers").value:
@@ -186,7 +199,19 @@ class SimulatorNode(Node):
         else:
             self._run_realtime(executor)
         self.log_summary()
+        if self.recording is not None:
+            self._finish_recording()
         return True
+
+    def _finish_recording(self):
+        """The controller's answer to the last tick into the bag, as a recorder in another
+        process would get it (lockstep: its command first), then close the bag."""
+        from ddarm_idic.nodes.in_process_recording import wait_for_command
+
+        if self.mode == "lockstep":
+            wait_for_command(self.context, self.command_sub, max(self.lockstep_timeout, 1.0))
+        self.recording.linger()
+        self.recording.stop()
 
     def _driver_period_steps(self) -> int:
         """Integration steps per driver period of the real-time modes (1 ms of sim time)."""
@@ -356,6 +381,8 @@ def main(args=None) -> int:
         node = SimulatorNode()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
+        if node.record is not None:
+            node.start_recording(executor)
         node.run(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         interrupted = True
@@ -370,6 +397,12 @@ def main(args=None) -> int:
         ignore_further_sigint()
         interrupted = True
     finally:
+        if node is not None and node.recording is not None:
+            node.recording.stop()  # an interrupted run: what was recorded is in a closed bag
+            if node.recording.error:
+                print(f"{NODE_NAME}: recording: {node.recording.error}", file=sys.stderr)
+                code = code or 1
+            node.recording.destroy()
         if node is not None:
             node.destroy_node()
             if interrupted and node.counts.wall_start is not None:

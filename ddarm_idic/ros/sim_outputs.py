@@ -25,7 +25,9 @@ class SimOutputs:
     """The publishers of ``node`` and the serialized messages of ``sim`` (an ArmSimulator).
 
     ``counts`` (runtime.sim_run.RunCounters) gets the peak contact force and the first contact;
-    ``stamp_offset_ns`` (stamp = offset + sim time) is set by a loop on the system clock."""
+    ``stamp_offset_ns`` (stamp = offset + sim time) is set by a loop on the system clock.
+    ``on_step``, if set, is called with the stamp after each step's messages are published (an
+    in-process recorder copies them then); ``clock_ns`` is the last /clock published."""
 
     def __init__(self, node, arm, sim, counts, dt_ns: int, wrench_frame: str, system_clock: bool):
         self.arm, self.sim, self.counts, self.dt_ns = arm, sim, counts, dt_ns
@@ -34,6 +36,8 @@ class SimOutputs:
         self.driver_rate_copies = True
         self.stamp_offset_ns = 0
         self.stamp_ns = 0  # the stamp of the current step's messages
+        self.clock_ns = 0  # the last /clock published (ns)
+        self.on_step = None
         self.state = joint_state_template(arm.joint_names)
         self._position, self._velocity, self._effort = self.state.fields
         self.wrench = wrench_template(wrench_frame)
@@ -67,6 +71,8 @@ class SimOutputs:
         self._effort[:] = sim.tau
         self._publish_wrench(wrench.buffer)
         self._publish_state(state.buffer)
+        if self.on_step is not None:
+            self.on_step(stamp_ns)
 
     def _contact(self, force, step):
         """Fill the wrench with f (on the environment) expressed in wrench_frame."""
@@ -96,6 +102,7 @@ class SimOutputs:
             clock = self.clock_msg.clock
             clock.sec, clock.nanosec = divmod(self.stamp_ns, NS_PER_S)
             self.clock_pub.publish(self.clock_msg)
+            self.clock_ns = self.stamp_ns
 
     def by_topic(self) -> dict:
         """The publishers by their interface names (:data:`PUBLISHED_TOPICS`)."""

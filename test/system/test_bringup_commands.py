@@ -24,7 +24,7 @@ def test_controller_remaps_name_the_simulators_copies():
 
 def args(**kw):
     base = dict(params_file=CONFIG, mode="lockstep", duration=None, record=None, out=None,
-                sigint_timeout=3.0, sigterm_timeout=1.5, match_timeout=30.0)
+                record_over_dds=False, sigint_timeout=3.0, sigterm_timeout=1.5, match_timeout=30.0)
     base.update(kw)
     return argparse.Namespace(**base)
 
@@ -42,7 +42,8 @@ def test_lockstep_plan_with_duration():
 
 
 def test_realtime_plan_uses_the_realtime_controller_and_a_float_duration():
-    plan = dict(bringup.Bringup(args(mode="realtime", duration=6, record="/tmp/bag")).commands(Path("/b")))
+    plan = dict(bringup.Bringup(args(mode="realtime", duration=6, record="/tmp/bag",
+                                     record_over_dds=True)).commands(Path("/b")))
     assert list(plan) == ["recorder", "trajectory", "simulator", "idic_controller"]
     assert plan["idic_controller"][4:] == ["-p", "mode:=realtime", *CONTROLLER_REMAP_ARGS]
     # a double; the real-time clock starts once discovery has matched the controller and trajectory,
@@ -108,12 +109,13 @@ def test_free_motion_error_stops_at_the_first_contact():
 
 
 def test_with_a_recorder_the_simulator_waits_for_it_on_the_state_topics_it_records(tmp_path):
-    plan = dict(bringup.Bringup(args(record="/tmp/bag")).commands(Path("/b")))
+    plan = dict(bringup.Bringup(args(record="/tmp/bag", record_over_dds=True)).commands(Path("/b")))
     assert list(plan) == ["recorder", "trajectory", "simulator", "idic_controller"]
     assert plan["simulator"][4:] == ["-p", "mode:=lockstep", "-p", "wait_for_subscribers:=[/joint_states,/ft_sensor/wrench]",
                                      "-p", "driver_rate_copies:=false"]
     # a recorder that records neither (the Panda test's topics): no wait, which would never end
     params = tmp_path / "p.yaml"
     params.write_text("recorder:\n  ros__parameters:\n    topics: [/idic/contact_force, /clock]\n")
-    plan = dict(bringup.Bringup(args(record="/tmp/bag", params_file=params)).commands(Path("/b")))
+    plan = dict(bringup.Bringup(args(record="/tmp/bag", params_file=params,
+                                     record_over_dds=True)).commands(Path("/b")))
     assert not any(a.startswith("wait_for_subscribers") for a in plan["simulator"])

@@ -266,12 +266,14 @@ def gate_args(process):
 
 def test_arguments_and_their_defaults(launch_file):
     play = Play(launch_file)
-    assert set(play.declared) == {"params_file", "mode", "duration", "record"}
+    assert set(play.declared) == {"params_file", "mode", "duration", "record", "record_over_dds"}
     assert play.declared["params_file"].default_value == f"{SHARE}/config/ddarm_idic.yaml"
     assert play.declared["mode"].default_value == "lockstep"
     assert set(play.declared["mode"].choices) == {"lockstep", "realtime"}
     assert float(play.declared["duration"].default_value) == 0.0
     assert play.declared["record"].default_value == ""
+    assert play.declared["record_over_dds"].default_value == "false"
+    assert set(play.declared["record_over_dds"].choices) == {"false", "true"}
     # no record:=, no recorder
     assert "recorder" not in play.names()
 
@@ -283,7 +285,7 @@ def open_gate(play):
 
 
 def test_lockstep_nodes_start_together_the_controller_waiting_for_the_reference(launch_file):
-    play = Play(launch_file, record="/tmp/run/bag", duration="6.6")
+    play = Play(launch_file, record="/tmp/run/bag", record_over_dds="true", duration="6.6")
     # one after the other (OnProcessStart), no gate: the controller's wait_for_reference
     # holds its first tick until it has the path (bringup's rule)
     assert play.names() == ["recorder", "trajectory", "simulator", "idic_controller"]
@@ -303,12 +305,39 @@ def test_lockstep_nodes_start_together_the_controller_waiting_for_the_reference(
 
 
 @pytest.mark.parametrize("mode", ["lockstep", "realtime"])
+def test_record_alone_records_inside_the_simulator(launch_file, tmp_path, mode):
+    # bringup --record's rule: no recorder process, the simulator's record parameters, and the
+    # simulator stopped with the recorder's time to close the bag
+    play = Play(launch_file, record="/tmp/run/bag", mode=mode, duration="6.6")
+    open_gate(play)
+    assert "recorder" not in play.names()
+    simulator = play.process("simulator")
+    assert simulator.parameters == [f"{SHARE}/config/ddarm_idic.yaml",
+                                    {"mode": mode, "duration": 6.6, "record": "/tmp/run/bag"}]
+    assert float(simulator.kwargs["sigterm_timeout"]) == launch_file.RECORDER_SIGINT_TIMEOUT_S
+    # the recorder's topics and storage of the parameter file go with it
+    params = tmp_path / "p.yaml"
+    params.write_text("recorder:\n  ros__parameters:\n    topics: [/joint_states, /clock]\n"
+                      "    storage: sqlite3\n")
+    play = Play(launch_file, record="/tmp/bag", params_file=params, mode=mode)
+    open_gate(play)
+    assert play.process("simulator").parameters[1] == {
+        "mode": mode, "duration": 0.0, "record": "/tmp/bag",
+        "record_topics": ["/joint_states", "/clock"], "record_storage": "sqlite3"}
+    # without a bag the simulator keeps the short timeout
+    play = Play(launch_file, mode=mode)
+    open_gate(play)
+    timeout = float(play.process("simulator").kwargs["sigterm_timeout"])
+    assert timeout == launch_file.SIGINT_TIMEOUT_S
+
+
+@pytest.mark.parametrize("mode", ["lockstep", "realtime"])
 def test_every_process_gets_the_discovery_profile_unless_the_user_chose(launch_file, monkeypatch, mode):
     for name in ("RMW_IMPLEMENTATION", "FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE",
                  "DDARM_IDIC_DISCOVERY_PROFILE"):
         monkeypatch.delenv(name, raising=False)
     profile = {"FASTRTPS_DEFAULT_PROFILES_FILE": f"{SHARE}/config/fastdds_discovery.xml"}
-    play = Play(launch_file, record="/tmp/bag", mode=mode)
+    play = Play(launch_file, record="/tmp/bag", record_over_dds="true", mode=mode)
     open_gate(play)
     assert len(play.started) == (5 if mode == "realtime" else 4)
     assert all(p.additional_env == profile for p in play.started)
@@ -350,7 +379,7 @@ def test_a_gate_that_fails_starts_nothing_and_ends_the_launch(launch_file):
 @pytest.mark.parametrize("name, code", [("idic_controller", 2), ("idic_controller", 0), ("simulator", 1),
                                         ("simulator", -9), ("trajectory", 0), ("recorder", 1)])
 def test_any_node_exit_ends_the_launch(launch_file, mode, name, code):
-    play = Play(launch_file, record="/tmp/bag", mode=mode)
+    play = Play(launch_file, record="/tmp/bag", record_over_dds="true", mode=mode)
     open_gate(play)
     play.exit(name, code)
     assert play.shutdown_reasons == [f"{name} exited with code {code}"]
@@ -376,7 +405,7 @@ def test_signal_timeouts_are_bringups_and_leave_the_recorder_time_to_close_its_b
     from ddarm_idic.cli.bringup import build_parser
 
     bringup = build_parser().parse_args([])
-    play = Play(launch_file, record="/tmp/bag", mode="realtime")
+    play = Play(launch_file, record="/tmp/bag", record_over_dds="true", mode="realtime")
     play.exit("launch_gate", 0)
     assert set(play.names()) == NODE_NAMES | {"launch_gate"}
     for process in play.started:

@@ -1,0 +1,120 @@
+"""The recorder composed into the simulator's process (the simulator's ``record`` parameter): one
+process, one bag writer; /joint_states and /ft_sensor/wrench handed to the writer as the bytes
+the simulator publishes, the other topics subscribed as the standalone recorder subscribes them.
+docs/recording.md, "In-process recording".
+"""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.parameter import Parameter
+
+from ddarm_idic.bag.step_feed import MessageFeed
+from ddarm_idic.contract import topics as T
+from ddarm_idic.contract.recorder import DEFAULT_TOPICS
+from ddarm_idic.contract.simulator import PUBLISHED_TOPICS
+from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, take
+
+from .recorder import BagRecorder
+
+#: s of wall time without a new message on the subscribed topics that end the recording after
+#: the run (the controller's last tick follows the last state within milliseconds)
+QUIET_S = 0.25
+#: s of wall time the recording goes on after the run at most (a controller that keeps
+#: publishing, e.g. safe commands in realtime mode)
+LINGER_MAX_S = 2.0
+POLL_S = 0.02
+
+
+class InProcessRecording:
+    """A :class:`BagRecorder` in the context of ``simulator`` (a SimulatorNode), fed by its
+    SimOutputs: the bag ``path`` (the simulator's ``record``), ``topics`` (empty: the
+    recorder's default topics), ``storage``. The recorder starts at once (the bag is open, its
+    subscriptions exist); a path it refuses raises ``StartupError``."""
+
+    def __init__(self, simulator, path: str, topics: list, storage: str):
+        outputs = simulator.outputs
+        topics = list(topics) or list(DEFAULT_TOPICS)
+        buffers = {T.WRENCH.name: outputs.wrench.buffer, T.JOINT_STATES.name: outputs.state.buffer}
+        # the simulator's 25 kHz topics from its loop, in the order it publishes them
+        self.feeds = [MessageFeed(t.name, t.type) for t in (T.WRENCH, T.JOINT_STATES)
+                      if t.name in topics]
+        overrides = [Parameter("output", value=path), Parameter("storage", value=storage),
+                     Parameter("topics", value=topics),
+                     # the simulator's sim time is read directly (no /clock subscription)
+                     Parameter("use_sim_time", value=False)]
+        clock_ns = None if simulator.system_clock else (lambda: outputs.clock_ns)
+        self.recorder = BagRecorder(
+            feeds=self.feeds, clock_ns=clock_ns, context=simulator.context,
+            use_global_arguments=False, parameter_overrides=overrides)
+        try:
+            self.recorder.start()
+        except Exception:
+            self.recorder.destroy_node()
+            raise
+        pairs = tuple((feed.appender(), buffers[feed.topic]) for feed in self.feeds)
+
+        def on_step(stamp_ns, pairs=pairs):
+            for append, buffer in pairs:
+                append((stamp_ns, bytes(buffer)))
+
+        outputs.on_step = on_step if pairs else None
+
+    @property
+    def error(self):
+        return self.recorder.error
+
+    def wait_ready(self, executor, logger):
+        """Until the recorder's subscriptions of the simulator's own DDS topics (/clock, the
+        control-rate copies) are matched with its publishers: the bag has them from t = 0."""
+        since = time.monotonic()
+        own = [name for name in self.recorder.topics if name in PUBLISHED_TOPICS]
+        while True:
+            waiting = [name for name in own if (sub := self.recorder.subscription_of(name))
+                       is not None and sub.get_publisher_count() < 1]
+            if not waiting:
+                break
+            executor.spin_once(timeout_sec=POLL_S)
+        logger.info(f"in-process recording ready after {time.monotonic() - since:.2f} s")
+
+    def received(self) -> int:
+        """Messages taken so far on the subscribed topics."""
+        return sum(r.received for r in self.recorder.topics.values() if r and r.feed is None)
+
+    def linger(self, quiet_s: float = QUIET_S, most_s: float = LINGER_MAX_S):
+        """After the run: record the subscribed topics until none got a message for ``quiet_s``
+        (at most ``most_s``): what a recorder in another process gets before bringup stops it
+        (the controller's answer to the last tick)."""
+        start = last_change = time.monotonic()
+        seen = self.received()
+        while True:
+            time.sleep(POLL_S)
+            now = time.monotonic()
+            count = self.received()
+            if count != seen:
+                seen, last_change = count, now
+            if now - last_change >= quiet_s or now - start >= most_s:
+                return
+
+    def stop(self):
+        """Final drain, close the bag, log the summary (idempotent)."""
+        self.recorder.stop()
+
+    def destroy(self):
+        self.recorder.destroy_node()
+
+
+def wait_for_command(context, subscription, timeout_s: float) -> bool:
+    """Lockstep, after the last tick: until a command arrives on ``subscription`` (the
+    controller's answer to the last tick state, taken and dropped: the run is over) or
+    ``timeout_s`` of wall time; True if one came."""
+    deadline = time.monotonic() + timeout_s
+    with SubscriptionWaitSet(context, [subscription], []) as waiting:
+        while True:
+            if take(subscription, raw=True) is not None:
+                return True
+            rest = deadline - time.monotonic()
+            if rest <= 0:
+                return False
+            waiting.wait(int(min(rest, 0.1) * 1e9))
