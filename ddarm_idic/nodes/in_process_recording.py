@@ -37,9 +37,10 @@ class InProcessRecording:
         outputs = simulator.outputs
         topics = list(topics) or list(DEFAULT_TOPICS)
         buffers = {T.WRENCH.name: outputs.wrench.buffer, T.JOINT_STATES.name: outputs.state.buffer}
-        # the simulator's 25 kHz topics from its loop, in the order it publishes them
-        self.feeds = [MessageFeed(t.name, t.type) for t in (T.WRENCH, T.JOINT_STATES)
-                      if t.name in topics]
+        # the simulator's 25 kHz topics from its loop, in the order it publishes them; their
+        # templates are patched in place, never resized: one message size per topic
+        self.feeds = [MessageFeed(t.name, t.type, len(buffers[t.name]))
+                      for t in (T.WRENCH, T.JOINT_STATES) if t.name in topics]
         overrides = [Parameter("output", value=path), Parameter("storage", value=storage),
                      Parameter("topics", value=topics),
                      # the simulator's sim time is read directly (no /clock subscription)
@@ -53,13 +54,31 @@ class InProcessRecording:
         except Exception:
             self.recorder.destroy_node()
             raise
-        pairs = tuple((feed.appender(), buffers[feed.topic]) for feed in self.feeds)
+        outputs.on_step = self._step_copier([(f.appenders(), buffers[f.topic]) for f in self.feeds])
 
-        def on_step(stamp_ns, pairs=pairs):
-            for append, buffer in pairs:
-                append((stamp_ns, bytes(buffer)))
+    @staticmethod
+    def _step_copier(feeds):
+        """SimOutputs.on_step: a copy of each fed topic's message bytes and its stamp (two
+        C calls per topic and step, no Python frame beyond this one)."""
+        if len(feeds) == 2:
+            ((extend_a, append_a), buffer_a), ((extend_b, append_b), buffer_b) = feeds
 
-        outputs.on_step = on_step if pairs else None
+            def on_step(stamp_ns):
+                extend_a(buffer_a)
+                append_a(stamp_ns)
+                extend_b(buffer_b)
+                append_b(stamp_ns)
+
+            return on_step
+        if len(feeds) == 1:
+            ((extend_a, append_a), buffer_a), = feeds
+
+            def on_step(stamp_ns):
+                extend_a(buffer_a)
+                append_a(stamp_ns)
+
+            return on_step
+        return None
 
     @property
     def error(self):

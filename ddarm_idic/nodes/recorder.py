@@ -376,10 +376,10 @@ class BagRecorder(Node):
                 took += len(batch)
                 self._write(record, batch)
             for record in fed:
-                batch = record.feed.take()
-                if batch:
-                    took += len(batch)
-                    self._write(record, batch)
+                stamps, data = record.feed.take()
+                if stamps:
+                    took += len(stamps)
+                    self._write_fed(record, stamps, data)
             if took:
                 now = time.perf_counter()
                 self._busy += now - started
@@ -401,6 +401,20 @@ class BagRecorder(Node):
                 write(connection, stamp, data)
                 self._uncommitted += len(data)
         record.written += len(batch)
+
+    def _write_fed(self, record, stamps, data):
+        """Write what ``record``'s feed gave: ``stamps`` and their messages back to back."""
+        record.received += len(stamps)
+        connection = record.connection or self._connection(record)
+        size = record.feed.size
+        if self._batch_writer is not None:
+            self._batch_writer.write_fixed(connection, stamps, data, size)
+        else:
+            write = self.writer.write
+            for k, stamp in enumerate(stamps):
+                write(connection, stamp, bytes(data[k * size:(k + 1) * size]))
+            self._uncommitted += len(data)
+        record.written += len(stamps)
 
     # ------------------------------------------------------------------ shutdown
 

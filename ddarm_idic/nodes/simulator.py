@@ -310,6 +310,7 @@ class SimulatorNode(Node):
                         break
             else:
                 pacer.fell_behind(now, sim.step_count)  # it does not catch up in a burst later
+                self.counts.late_periods += 1
                 if sim.step_count % (substeps * 25) == 0:
                     executor.spin_once(timeout_sec=0.0)  # parameters at least 10 times a second
             window = pacer.window(now, sim.step_count)
@@ -338,6 +339,7 @@ class SimulatorNode(Node):
                 now = time.monotonic()
             if now - target > 2 * REALTIME_COMMAND_RATE ** -1:
                 pacer.fell_behind(now, sim.step_count)
+                self.counts.late_periods += 1
             self.outputs.step()  # the state of this driver period, on time
             if sim.step_count % self.substeps == 0:
                 self.outputs.driver_rate()
