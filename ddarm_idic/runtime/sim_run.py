@@ -14,6 +14,7 @@ class RunCounters:
         self.commands_rejected = 0
         self.commands_discarded = 0  # arrived before a tick state (late duplicates)
         self.lockstep_timeouts = 0
+        self.late_periods = 0  # realtime: ticks / driver periods that ended after their wall time
         self.peak_force = 0.0
         self.first_contact_ns = None
         self.wall_start = None  # time.monotonic() when the loop started
@@ -40,6 +41,7 @@ class RunCounters:
             "rejected_commands": self.commands_rejected,
             "discarded_commands": self.commands_discarded,
             "lockstep_timeouts": self.lockstep_timeouts,
+            "late_periods": self.late_periods,
         }
 
 
