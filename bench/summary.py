@@ -47,6 +47,56 @@ def rows(system: dict) -> list:
     return out
 
 
+def issue_22_rows(system: dict) -> list:
+    """(figure, target, in-process, over DDS, without recording) rows of issue 22's table, from
+    a payload with the three lockstep variants and the realtime runs (bench_system)."""
+    rec, dds = system.get("recording") or {}, system.get("recording_over_dds") or {}
+    norec, rt = system.get("no_recording") or {}, system.get("realtime_recording") or {}
+    rt_norec = system.get("realtime_no_recording") or {}
+    targets = system.get("issue_22_targets") or {}
+
+    def core(agg, name=None):
+        if name is None:
+            return _cell(agg.get("core_s_per_sim_s_all_processes"))
+        return _cell((agg.get("core_s_per_sim_s") or {}).get(name))
+
+    def realtime(agg):
+        if not agg:
+            return "–"
+        return f"{_cell(agg.get('real_time_factor'), '{:.3f}')}; {agg.get('late_periods')}"
+
+    ratio = (system.get("ratios") or {}).get("real_time_factor_in_process_over_dds")
+    return [
+        ("RTF, lockstep, every message recorded", f"≥ {targets.get('real_time_factor_recording')}",
+         _cell(rec.get("real_time_factor")), _cell(dds.get("real_time_factor")), ""),
+        ("RTF without recording", f"≥ {targets.get('real_time_factor_no_recording')}", "", "",
+         _cell(norec.get("real_time_factor"))),
+        ("simulator core-s per sim-s", f"≤ {targets.get('simulator_core_s_per_sim_s_recording')}",
+         core(rec, "simulator"), core(dds, "simulator"), core(norec, "simulator")),
+        ("all processes together, core-s per sim-s",
+         f"≤ {targets.get('all_processes_core_s_per_sim_s_recording')}",
+         core(rec), core(dds), core(norec)),
+        ("start to first tick (s)", f"≤ {targets.get('start_to_first_control_tick_s')}",
+         _cell(rec.get("start_to_first_control_tick_s")),
+         _cell(dds.get("start_to_first_control_tick_s")),
+         _cell(norec.get("start_to_first_control_tick_s"))),
+        ("`mode: realtime` with controller and recorder: RTF; late periods",
+         f"≥ {targets.get('realtime_real_time_factor')}; none",
+         realtime(rt), "", realtime(rt_norec)),
+        ("RTF in-process / over DDS, per repetition", "", _cell(ratio), "", ""),
+        ("load average (1 min) during the runs", "", _cell(rec.get("load_average_1min"), "{:.1f}"),
+         _cell(dds.get("load_average_1min"), "{:.1f}"),
+         _cell(norec.get("load_average_1min"), "{:.1f}")),
+    ]
+
+
+def issue_22_table(system: dict) -> str:
+    lines = ["| figure | target | `--record` (in-process) | `--record --record-over-dds` | "
+             "without |", "|---|---|---|---|---|"]
+    lines += [f"| {' | '.join(row)} |" for row in issue_22_rows(system)]
+    return "\n".join(lines)
+
+
 def table(system: dict) -> str:
     lines = ["| figure | target | with recording | without recording |", "|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows(system)]
@@ -86,6 +136,10 @@ def markdown(system: dict) -> str:
         "",
         table(system),
         "",
+        *(["## Recorded runs at real time (issue 22)", "",
+           "The lockstep runs in three variants, interleaved; the realtime runs recorded "
+           "in-process (`bringup --mode realtime --record`). Medians (min–max).", "",
+           issue_22_table(system), ""] if system.get("recording_over_dds") else []),
         f"Machine: {m.get('cores')} cores, {m.get('cpu_model')}, Python {m.get('python')}, {m.get('date')}.",
         "",
         "Scenario figures (must stay 0.0132 mm, 135.13 N, 51.63 N): " + "; ".join(figures) + ".",
