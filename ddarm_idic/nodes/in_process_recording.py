@@ -116,12 +116,16 @@ class InProcessRecording:
             if now - last_change >= quiet_s or now - start >= most_s:
                 return
 
-    def stop(self):
-        """Final drain, close the bag, log the summary (idempotent)."""
+    def stop(self, interrupted: bool = False):
+        """Final drain, close the bag, log the summary (idempotent); ``interrupted``: the
+        process is being shut down (Ctrl-C): the summary is logged by :meth:`destroy`."""
+        if interrupted:
+            self.recorder.defer_summary = True
         self.recorder.stop()
 
     def destroy(self):
         self.recorder.destroy_node()
+        self.recorder.log_deferred()
 
 
 def wait_for_command(context, subscription, timeout_s: float) -> bool:

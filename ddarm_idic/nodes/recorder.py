@@ -95,6 +95,11 @@ class BagRecorder(Node):
             record.feed = feed
             self.topics[feed.topic] = record
         self._clock_ns = clock_ns
+        #: keep the summary for :meth:`log_deferred` instead of logging it: the host process is
+        #: shutting down (a Ctrl-C of the simulator hosting an in-process recording shuts its
+        #: context down, and this node's logger would try /rosout on it)
+        self.defer_summary = False
+        self._deferred = []
         self._group = DrainedCallbackGroup()
         self._wake = GuardCondition(callback=None, callback_group=None)
         self._stop = threading.Event()
@@ -433,13 +438,23 @@ class BagRecorder(Node):
 
     def _log_counts(self, verb, summary=None):
         text, warning = summary_text(verb, summary or self.summary())
-        # the node's logger would publish to /rosout on a context already shut down (a Ctrl-C
-        # of the simulator that hosts an in-process recording)
-        logger = self.get_logger() if self.context.ok() else rclpy.logging.get_logger(NODE_NAME)
+        if self.defer_summary:
+            self._deferred.append((text, warning))
+            return
         # rclpy fixes the severity per call site, hence one call per level
-        logger.info(text)
+        self.get_logger().info(text)
         if warning:
-            logger.warning(warning)
+            self.get_logger().warning(warning)
+
+    def log_deferred(self):
+        """Log the summary kept while ``defer_summary`` (call after destroy_node: the named
+        logger then writes to the console only)."""
+        logger = rclpy.logging.get_logger(NODE_NAME)
+        for text, warning in self._deferred:
+            logger.info(text)
+            if warning:
+                logger.warning(warning)
+        self._deferred.clear()
 
 
 def main(args=None) -> int:

@@ -400,7 +400,8 @@ def main(args=None) -> int:
         interrupted = True
     finally:
         if node is not None and node.recording is not None:
-            node.recording.stop()  # an interrupted run: what was recorded is in a closed bag
+            # an interrupted run: what was recorded is in a closed bag
+            node.recording.stop(interrupted=interrupted)
             if node.recording.error:
                 print(f"{NODE_NAME}: recording: {node.recording.error}", file=sys.stderr)
                 code = code or 1

@@ -1,13 +1,15 @@
 """Ctrl-C in a terminal (SIGINT to bringup's process group) while bringup runs every node and
 records: everything stops on the first SIGINT (no escalation), bringup exits 0, no process of the run is left anywhere in
 /proc (found by the run's own ROS_DOMAIN_ID in its environment, so grandchildren count too), and
-the bag is complete and readable."""
+the bag is complete and readable; the recorder process (``--record-over-dds``) or the simulator
+recording in its own process (``--record``) alike."""
 
 import os
 import signal
 import subprocess
 from pathlib import Path
 
+import pytest
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import Float64MultiArray
 
@@ -33,13 +35,18 @@ def processes_of_domain(domain: str) -> dict:
     return found
 
 
-def test_ctrl_c_on_the_process_group_stops_everything(ros_env, tmp_path):
+@pytest.mark.parametrize("record_args, processes", [
+    (["--record-over-dds"], ("simulator", "idic_controller", "trajectory", "recorder")),
+    ([], ("simulator", "idic_controller", "trajectory")),  # in-process: the simulator records
+], ids=["over_dds", "in_process"])
+def test_ctrl_c_on_the_process_group_stops_everything(ros_env, tmp_path, record_args, processes):
     bag = tmp_path / "run"
     log_path = tmp_path / "bringup.log"
     with open(log_path, "w") as log:
         proc = subprocess.Popen(
             # a generous SIGINT stage: every node must stop on the Ctrl-C (no escalation), however slowly
-            [executable("bringup"), "--params-file", str(CONFIG), "--record", str(bag), "--sigint-timeout", "60"],
+            [executable("bringup"), "--params-file", str(CONFIG), "--record", str(bag), *record_args,
+             "--sigint-timeout", "60"],
             env=ros_env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
         )
     text = lambda: log_path.read_text(errors="replace")  # noqa: E731
@@ -61,7 +68,7 @@ def test_ctrl_c_on_the_process_group_stops_everything(ros_env, tmp_path):
             assert wait_until(lambda: len(commands) > matched_at + 50, timeout=60.0), text()
         running = processes_of_domain(domain)
         names = " ".join(running.values())
-        assert all(n in names for n in ("simulator", "idic_controller", "trajectory", "recorder")), running
+        assert all(n in names for n in processes), running
         os.killpg(proc.pid, signal.SIGINT)  # what the terminal does on Ctrl-C
         # a failure bound only (the recorder's final drain alone may take 5 s by design)
         code = proc.wait(timeout=400.0)
