@@ -664,7 +664,7 @@ class Bringup:
 
 
 def build_parser():
-    from ddarm_idic.core.model import default_config_path
+    from ddarm_idic.core.paths import default_config_path
 
     parser = argparse.ArgumentParser(prog="bringup", description=__doc__.splitlines()[0])
     parser.add_argument("--params-file", type=Path, default=default_config_path(),

@@ -9,16 +9,17 @@ can be locked at fixed positions (Pinocchio's ``buildReducedModel``).
 from __future__ import annotations
 
 import os
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from .paths import (  # noqa: F401 (the paths' home before core/paths.py)
+    PACKAGE_NAME, default_config_path, default_urdf_path, package_share_directory,
+)
 from .task import has_orientation, position_rows, task_rows
 
-PACKAGE_NAME = "ddarm_idic"
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 
 
@@ -102,32 +103,6 @@ class ArmModel:
 
     def frame_names(self) -> list:
         return [f.name for f in self.model.frames]
-
-
-def package_share_directory() -> Path:
-    """Where ``config/`` and ``launch/`` live: the ament share folder when installed, else the source tree."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        return Path(get_package_share_directory(PACKAGE_NAME))
-    except Exception:  # not installed through ament (venv, source checkout)
-        pass
-    here = Path(__file__).resolve()
-    candidates = [Path(sys.prefix) / "share" / PACKAGE_NAME]
-    # colcon install without a sourced workspace: <prefix>/lib/pythonX.Y/site-packages/ddarm_idic/core
-    candidates += [parent / "share" / PACKAGE_NAME for parent in here.parents]
-    for candidate in candidates:
-        if (candidate / "config" / "ddarm2.urdf").is_file():
-            return candidate
-    return here.parents[2]  # source checkout / editable install: the repository
-
-
-def default_urdf_path() -> Path:
-    return package_share_directory() / "config" / "ddarm2.urdf"
-
-
-def default_config_path() -> Path:
-    return package_share_directory() / "config" / "ddarm_idic.yaml"
 
 
 def load_arm_model(
