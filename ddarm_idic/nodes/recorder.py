@@ -50,7 +50,9 @@ from ddarm_idic.ros.executors import DrainedCallbackGroup
 from ddarm_idic.ros.rclpy_internal import SubscriptionWaitSet, serialized_taker
 
 WAIT_TIMEOUT_NS = 100_000_000  # drain thread wake-up at least every 0.1 s (discovery, reports)
-FEED_WAIT_NS = 20_000_000  # ... every 20 ms with in-process feeds (batches of ~1000 steps at most)
+#: s of wall time a drain round lasts at least with in-process feeds: the host process's loop
+#: and the drain thread share the GIL, and every round is a hand-over (docs/recording.md)
+FEED_ROUND_PERIOD_S = 0.02
 #: s of wall time a drain round lasts at least: the queues fill meanwhile, so that a round takes
 #: batches of tens to hundreds of messages, not one message per wake-up (whose wait set, clock
 #: and per-topic overhead would cost more than the message); the DDS readers buffer meanwhile
@@ -295,7 +297,9 @@ class BagRecorder(Node):
                 return clock.now().nanoseconds
         fed = [r for r in self.topics.values() if r and r.feed is not None]
         # with feeds, wake up for them even when no subscribed topic has a message
-        timeout_ns = FEED_WAIT_NS if fed else WAIT_TIMEOUT_NS
+        round_period = FEED_ROUND_PERIOD_S if fed else ROUND_PERIOD_S
+        # with feeds, a round is due every round_period even when no subscribed topic has data
+        timeout_ns = int(round_period * 1e9) if fed else WAIT_TIMEOUT_NS
         next_discovery = next_report = time.monotonic()
         next_checkpoint = next_discovery + CHECKPOINT_PERIOD_S
         round_start = next_discovery
@@ -318,7 +322,7 @@ class BagRecorder(Node):
                     # the host process was shut down (in-process recording): final drain
                 stopping = self._stop.is_set() or not context.ok()
                 if not stopping:
-                    rest = round_start + ROUND_PERIOD_S - time.monotonic()
+                    rest = round_start + round_period - time.monotonic()
                     if rest > 0.0:
                         self._stop.wait(rest)  # a stop request ends it early
                 round_start = time.monotonic()

@@ -10,6 +10,7 @@ messages patched in place (``ddarm_idic/ros/serialized.py``).
 from __future__ import annotations
 
 import array
+import gc
 import math
 import sys
 import time
@@ -191,6 +192,11 @@ class SimulatorNode(Node):
             executor, list(self.get_parameter("wait_for_subscribers").value), self.get_logger())
         if self.mode == "realtime" and self.get_parameter("wait_for_peers").value:
             self.outputs.wait_for_peers(executor, self.command_sub, self.get_logger())
+        # what start-up built stays: the collector's full passes then look only at what the loop
+        # creates (an in-process recording's bag index), not at the ~10^5 objects of the imports
+        # (13 ms per pass, which made realtime ticks late)
+        gc.collect()
+        gc.freeze()
         self.counts.wall_start = time.monotonic()
         if self.mode == "lockstep":
             self._run_lockstep(executor)
