@@ -55,6 +55,8 @@ idic_controller:
     Kd: [900.0, 0.0, 0.0, 900.0]   # m x m, row-major, or m values = diagonal (eq. 30); SPD
     beta_N: 20.0                   # section 5
     kappa: 100.0                   # section 5; 0: null motion only damped
+    gain_ramp_time: 0.5            # s of tick time a runtime gain change is ramped over; 0: a step
+    impedance_frame: base          # read-only: base | end_effector (Bd, Kd rotated with the hand)
     objective: manipulability      # read-only: manipulability | joint_centre | joint_limits
     null_basis: euclidean          # read-only: euclidean (V^T V = I) | weighted (V^T W V = I)
     controller_law: idic           # read-only: idic | identity_weighting | projected_osc | no_null_control

@@ -8,7 +8,10 @@ Decides nothing itself; it runs the pieces in order (what the node's ``_tick`` d
 2. the target from :class:`~ddarm_idic.runtime.task_targets.TaskTargets` around the
    :class:`~ddarm_idic.runtime.reference_joiner.ReferenceJoiner` (hold point, reference
    or a join to it; R_d too for a task with orientation rows);
-3. the torque from the core's ``IdicController.compute`` (eqs. 5-19, 28-29);
+3. the gains of the tick (with a :class:`~ddarm_idic.runtime.gain_staging.GainRamp`: a
+   change ramped over ``gain_ramp_time``; ``impedance_frame: end_effector``: rotated into the
+   base frame at the state, :func:`~ddarm_idic.core.impedance_frame.gains_in_base`), then the
+   torque from the core's ``IdicController.compute`` (eqs. 5-19, 28-29);
 4. the command from :class:`~ddarm_idic.runtime.command_shaper.CommandShaper`: the
    torque in ``joints`` order, rate limited; the safe command
    (:class:`~ddarm_idic.runtime.safe_command.SafeCommand`) at an exact singularity
@@ -26,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ddarm_idic.core.impedance_frame import gains_in_base
+
 from .task_targets import TaskTargets
 
 
@@ -42,8 +47,11 @@ class TickResult:
 class ControlLoop:
     """The pieces of one tick, in order (see the module docstring)."""
 
-    def __init__(self, arm, controller, joiner, shaper, safe, predictor):
+    def __init__(self, arm, controller, joiner, shaper, safe, predictor, gains=None,
+                 impedance_frame="base"):
         self.arm = arm
+        self.gains = gains  # a GainRamp (None: controller.gains as they are)
+        self.end_effector_gains = impedance_frame == "end_effector"
         self.controller = controller
         self.joiner = joiner
         self.shaper = shaper
@@ -63,6 +71,11 @@ class ControlLoop:
             qp, dqp = q, dq
         t_ref = t_ns + horizon_ns
         target, secondary, event = self.targets.sample(t_ref, qp, dqp)
+        if self.gains is not None:
+            gains = self.gains.at(t_ns)
+            # base frame and no ramp: the very same gains object, the tick is bit-identical
+            self.controller.gains = (gains_in_base(self.arm, gains, qp)
+                                     if self.end_effector_gains else gains)
         failure = None
         try:
             out = self.controller.compute(qp, dqp, f, target, secondary)

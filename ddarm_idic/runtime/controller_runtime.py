@@ -22,7 +22,7 @@ from ddarm_idic.core.laws import LAW_DESCRIPTIONS, ImpedanceGains, TaskReference
 from . import watchdog as W
 from .command_shaper import CommandShaper
 from .control_loop import ControlLoop
-from .gain_staging import GainStaging, gain_matrix, gains_with
+from .gain_staging import GainRamp, GainStaging, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
 from .parameters import law_in_effect, reachable_laws
@@ -79,8 +79,9 @@ class ControllerRuntime:
         self.shaper = CommandShaper(order, self.period_ns * 1e-9, v["torque_rate_limit"])
         self.safe = SafeCommand(arm, v["safe_command"], self.model_order(v["hold_damping"]),
                                 self.model_order(v["torque_limits"]))
+        self.ramp = GainRamp(self.controller.gains, round(v["gain_ramp_time"] * 1e9))
         self.loop = ControlLoop(arm, self.controller, self.joiner, self.shaper, self.safe,
-                                StatePredictor(arm))
+                                StatePredictor(arm), self.ramp, v["impedance_frame"])
         self.intake = JointStateIntake(joints, order, arm.n)
         self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"])
         self.watchdog = W.StaleWatchdog(v["stale_periods"], v["stale_timeout_min"])
@@ -163,6 +164,7 @@ class ControllerRuntime:
         self.logger.info(f"{why}: restarting the tick sequence")
         self.joiner.resume(after_stale=False)
         self.controller.reset()
+        self.ramp.finish()
         self.latency.reset()
         self.state_period.reset()
         self.shaper.last[:] = 0.0
@@ -180,9 +182,14 @@ class ControllerRuntime:
         staged = self.staging.take()
         if not staged:
             return
-        ctl = self.controller
+        ramp, note = self.ramp, ""
+        if "gain_ramp_time" in staged:  # first: it times a gain change set with it
+            ramp.ramp_time_ns = round(staged["gain_ramp_time"] * 1e9)
         if staged.keys() & GAIN_NAMES:
-            ctl.gains = gains_with(ctl.gains, staged, self.arm.m)
+            if ramp.ramp_time_ns > 0:
+                note = (f" (gains ramped over {ramp.ramp_time_ns * 1e-9:g} s"
+                        + (", from the gains of the ramp in progress)" if ramp.ramping else ")"))
+            ramp.set_target(gains_with(ramp.target, staged, self.arm.m))
         setters = {
             "weighting": self._set_weighting,
             "torque_limits": self._set_torque_limits,
@@ -205,7 +212,7 @@ class ControllerRuntime:
             if name in setters:
                 setters[name](value)
         self.update_wrench_age()
-        self.logger.info(f"applied {sorted(staged)}")
+        self.logger.info(f"applied {sorted(staged)}{note}")
 
     def warn_weighting_deprecated(self, weighting):
         law = law_in_effect(self.controller_law, weighting)[0]

@@ -119,3 +119,77 @@ class GainStaging:
         with self._lock:
             staged, self._staged = self._staged, {}
         return staged
+
+
+#: Gains that a change ramps (all of :class:`~ddarm_idic.core.laws.ImpedanceGains`).
+RAMPED = ("alpha", "Bd", "Kd", "beta_N", "kappa")
+
+
+def ramp_fraction(tau: float) -> float:
+    """s(tau) = 3 tau^2 - 2 tau^3 on [0, 1] (0 before, 1 after): nondecreasing, s(0) = 0,
+    s(1) = 1 exactly, s' = 0 at both ends (the command's rate starts and ends at zero)."""
+    if tau <= 0.0:
+        return 0.0
+    if tau >= 1.0:
+        return 1.0
+    return tau * tau * (3.0 - 2.0 * tau)
+
+
+def interpolated(start: ImpedanceGains, end: ImpedanceGains, s: float) -> ImpedanceGains:
+    """(1 - s) start + s end, field by field (a field equal in both is kept as it is).  A convex
+    combination of SPD matrices is SPD, of values in (0, 1] in (0, 1]: every ramped gain is
+    valid; each entry moves monotonically from its start to its end."""
+    values = {}
+    for name in RAMPED:
+        a, b = getattr(start, name), getattr(end, name)
+        same = np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
+        values[name] = b if same else (1.0 - s) * a + s * b
+    return ImpedanceGains(**values)
+
+
+class GainRamp:
+    """The gains of each tick: a new target is reached over ``ramp_time_ns`` of tick time (the
+    tick stamps: sim time in lockstep, never the wall clock), along :func:`ramp_fraction`,
+    starting at the first tick that sees it from the gains the tick before used.  A target set
+    during a ramp restarts the ramp from there (the interpolated gains).  ``ramp_time_ns``
+    applies to the ramps started after it is set; 0: the target at once (a step)."""
+
+    def __init__(self, gains: ImpedanceGains, ramp_time_ns: int = 0):
+        self.target = gains  # what the parameters say
+        self.ramp_time_ns = int(ramp_time_ns)
+        self._start = None  # gains at the start of the running ramp (None: no ramp)
+        self._start_ns = None  # its start time (None: starts at the next tick)
+        self._duration_ns = 0
+        self.current = gains  # the gains of the last tick
+
+    @property
+    def ramping(self) -> bool:
+        return self._start is not None
+
+    def set_target(self, gains: ImpedanceGains):
+        """New target gains, from the next tick on (ramped unless ramp_time_ns is 0)."""
+        if self.ramp_time_ns <= 0:
+            self.target = self.current = gains
+            self._start = self._start_ns = None
+            return
+        self.target = gains
+        self._start, self._start_ns = self.current, None  # from the gains in force
+        self._duration_ns = self.ramp_time_ns
+
+    def at(self, t_ns: int) -> ImpedanceGains:
+        """The gains of the tick at ``t_ns`` (the target object itself once reached)."""
+        if self._start is None:
+            return self.current
+        if self._start_ns is None:  # the first tick that sees the target starts the ramp
+            self._start_ns = int(t_ns)
+        tau = (int(t_ns) - self._start_ns) / self._duration_ns
+        if tau >= 1.0:
+            self.finish()
+        else:
+            self.current = interpolated(self._start, self.target, ramp_fraction(tau))
+        return self.current
+
+    def finish(self):
+        """The target at once (a new tick sequence: no earlier command to bump from)."""
+        self.current = self.target
+        self._start = self._start_ns = None

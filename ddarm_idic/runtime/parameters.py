@@ -18,6 +18,7 @@ from typing import Callable, Optional
 
 from ddarm_idic.core.controller import WEIGHTINGS
 from ddarm_idic.core.decomposition import BASES
+from ddarm_idic.core.impedance_frame import IMPEDANCE_FRAMES, frame_unavailable
 from ddarm_idic.core.objectives import OBJECTIVES
 from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAW_WEIGHTING, LAWS
 
@@ -66,6 +67,14 @@ def in_range(low, high, low_open=False):
 def integer_in(low, high):
     return lambda v: (None if isinstance(v, int) and not isinstance(v, bool) and low <= v <= high
                       else f"must be an integer in [{low}, {high}], got {v!r}")
+
+
+def frame_check(arm):
+    """impedance_frame: one of IMPEDANCE_FRAMES; end_effector needs task rows closed under R."""
+    def check(v):
+        why = one_of(IMPEDANCE_FRAMES)(v)
+        return why or (frame_unavailable(arm) if v == "end_effector" else None)
+    return check
 
 
 def law_in_effect(controller_law: str, weighting: str):
@@ -136,6 +145,13 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check) -> list:
         S("kappa", 100.0, "gain kappa of the objective's gradient in the null velocity reference "
           "(section 5); 0: null motion only damped", in_range(0.0, MAX_GAIN),
           float_range=(0.0, MAX_GAIN), constraints=">= 0"),
+        S("gain_ramp_time", 0.5, "s of tick time (sim time in lockstep) over which a runtime change "
+          "of alpha, Bd, Kd, beta_N, kappa is ramped (3 tau^2 - 2 tau^3, SPD throughout; a change "
+          "during a ramp restarts it from the current gains); 0: a step at the next tick",
+          in_range(0.0, 60.0), float_range=(0.0, 60.0), constraints="[0, 60] s"),
+        S("impedance_frame", "base", "frame of Bd and Kd: base | end_effector (rotated into the "
+          "base at every tick, K = R K_ee R^T, R the task rows of diag(R_ee, R_ee))",
+          frame_check(arm), True, constraints=" | ".join(IMPEDANCE_FRAMES)),
         S("objective", "manipulability", "secondary objective whose gradient the null motion climbs "
           "(x_Nd' = kappa Lambda_N^-1 V^T grad p): manipulability (the paper's) | joint_centre "
           "(the joints toward mid-range) | joint_limits (away from the URDF limits)",

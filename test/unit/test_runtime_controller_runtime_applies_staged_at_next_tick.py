@@ -14,7 +14,8 @@ DQ1 = np.array([0.1, -0.1, 0.2])
 
 
 def test_staged_gains_apply_at_the_next_tick():
-    scheduler, port, logger, _ = make("lockstep")
+    # gain_ramp_time 0: the step at the next tick (a ramp: test_runtime_gain_ramp_*.py)
+    scheduler, port, logger, _ = make("lockstep", gain_ramp_time=0.0)
     rt = scheduler.rt
     core = IdicController(rt.arm, ImpedanceGains(alpha=0.8, Bd=np.diag([60.0, 60.0]),
                                                  Kd=np.diag([900.0, 900.0]), beta_N=20.0,
