@@ -14,7 +14,9 @@ DQ1 = np.array([0.1, -0.1, 0.2])
 
 
 def test_set_parameters_applies_good_gains_and_rejects_bad_ones(nodes, ros_env):
-    ctl = nodes.start("idic_controller", "-p", "use_force_feedback:=false")
+    # gain_ramp_time 0: the step at the next tick (ramped: test_controller_gain_ramp_kd_step.py)
+    ctl = nodes.start("idic_controller", "-p", "use_force_feedback:=false",
+                      "-p", "gain_ramp_time:=0.0")
     arm = FakeArm(ros_env)
     try:
         arm.wait_for_controller(log=lambda: nodes.log_text(ctl))

@@ -4,7 +4,9 @@ With the default gain_ramp_time (0.5 s of sim time) no command changes by more t
 between ticks (the issue's bound) nor by more than a tenth of what the same change does as a step
 (gain_ramp_time 0, set in the same run), and the steady contact force moves from the one of
 K_d = 900 to the one of K_d = 3000: f = (K_d d / alpha) / (1 + K_d / (alpha K_e)) within 1 %
-(docs/equations.md, desired contact force, f_d = 0)."""
+(docs/equations.md, desired contact force, f_d = 0).  A change during a ramp (to 900 over 2 s,
+then 2000 after 0.5 s) restarts it from the gains in force, without a bump, and ends at the
+force of K_d = 2000."""
 
 import numpy as np
 from geometry_msgs.msg import Transform, Twist, Vector3Stamped, WrenchStamped
@@ -18,7 +20,7 @@ from rclpy_peer import RosPeer
 RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 WALL, DEPTH, ALPHA, K_E = 0.62, 0.005, 0.8, 200000.0
-SOFT, STIFF = [900.0, 0.0, 0.0, 900.0], [3000.0, 0.0, 0.0, 3000.0]
+SOFT, MID, STIFF = ([k, 0.0, 0.0, k] for k in (900.0, 2000.0, 3000.0))
 
 
 def stamp(msg):
@@ -61,19 +63,25 @@ def test_kd_step_is_ramped_without_a_bump(nodes, ros_env):
             return commands[-1][0] * 1e-9 if commands else 0.0
 
         def set_at(t, **values):
-            """Set the values once sim time passed t; the sim time then (the set applies at a
-            tick at or after it)."""
+            """Set the values once sim time passed t; the sim time of the request (the set
+            applies at a later tick)."""
             assert wait_until(lambda: sim_time() >= t, timeout=300.0), nodes.log_text(ctl)
+            requested = sim_time()
             results = peer.set_parameters("idic_controller", values)
             assert all(r.successful for r in results), [r.reason for r in results]
-            return sim_time()
+            return requested
 
         t_ramp = set_at(1.0, Kd=STIFF)  # the default gain_ramp_time: 0.5 s
-        t_back = set_at(t_ramp + 1.5, gain_ramp_time=0.0, Kd=SOFT)  # a step back ...
+        # a change during a ramp: down to 900 over 2 s, then 2000 half a second into it
+        t_down = set_at(t_ramp + 1.5, gain_ramp_time=2.0, Kd=SOFT)
+        t_mid = set_at(t_down + 0.5, Kd=MID)
+        t_back = set_at(t_mid + 3.0, gain_ramp_time=0.0, Kd=SOFT)  # a step back ...
         t_step = set_at(t_back + 1.0, Kd=STIFF)  # ... and the same change as a step
         end = t_step + 1.0
         assert wait_until(lambda: sim_time() >= end, timeout=300.0), nodes.log_text(ctl)
-        assert "gains ramped over 0.5 s" in nodes.log_text(ctl)
+        log = nodes.log_text(ctl)
+        assert "applied ['Kd'] (gains ramped over 0.5 s)" in log, log
+        assert "applied ['Kd'] (gains ramped over 2 s, from the gains of the ramp in progress)" in log
         assert sim.poll() is None and ctl.poll() is None, nodes.log_text(ctl)
 
     stamps = np.array([c[0] for c in commands]) * 1e-9
@@ -85,10 +93,11 @@ def test_kd_step_is_ramped_without_a_bump(nodes, ros_env):
     def window(t0, t1):
         return step[(t_step_end > t0) & (t_step_end <= t1)]
 
-    ramped = window(t_ramp - 0.1, t_back)
+    ramped = window(t_ramp - 0.1, t_down)
+    restarted = window(t_down - 0.1, t_back)
     stepped = window(t_step - 0.1, end)
-    assert ramped.max() <= 10.0, ramped.max()
-    assert ramped.max() < 0.1 * stepped.max(), (ramped.max(), stepped.max())
+    assert ramped.max() <= 10.0 and restarted.max() <= 10.0, (ramped.max(), restarted.max())
+    assert max(ramped.max(), restarted.max()) < 0.1 * stepped.max(), (ramped, restarted, stepped)
 
     f = dict(forces)
     e = dict(errors)
@@ -98,7 +107,12 @@ def test_kd_step_is_ramped_without_a_bump(nodes, ros_env):
     assert abs(f_soft - steady_force(900.0)) < 0.01 * steady_force(900.0), f_soft
     e_soft = np.mean([e[s] for s in settled if s in e])
     assert 4.9e-3 < e_soft < 5.0e-3, e_soft  # the 5 mm error (less the wall's give)
-    after = [f[s] for s in sorted(f) if t_back - 0.3 <= s * 1e-9 <= t_back]
-    assert abs(np.mean(after) - steady_force(3000.0)) < 0.01 * steady_force(3000.0), np.mean(after)
-    print(f"largest command step: ramped {ramped.max():.4f} N m, stepped {stepped.max():.4f} N m;"
-          f" contact force {f_soft:.3f} N -> {np.mean(after):.3f} N")
+    def force_before(t):
+        return np.mean([f[s] for s in sorted(f) if t - 0.3 <= s * 1e-9 <= t])
+
+    f_stiff, f_mid = force_before(t_down), force_before(t_back)
+    assert abs(f_stiff - steady_force(3000.0)) < 0.01 * steady_force(3000.0), f_stiff
+    assert abs(f_mid - steady_force(2000.0)) < 0.01 * steady_force(2000.0), f_mid
+    print(f"largest command step: ramped {ramped.max():.4f} N m, restarted mid-ramp "
+          f"{restarted.max():.4f} N m, stepped {stepped.max():.4f} N m; contact force "
+          f"{f_soft:.3f} N (K_d 900) -> {f_stiff:.3f} N (3000) -> {f_mid:.3f} N (2000)")

@@ -13,6 +13,7 @@ from std_msgs.msg import Float64MultiArray
 #: Values the controller takes (everything else fuzzed must be rejected).
 ACCEPTED = {
     "kappa": {"zero"},  # [0, 1e9]: 0 = null motion only damped
+    "gain_ramp_time": {"zero"},  # [0, 60] s: 0 = a gain change is a step
     "use_force_feedback": {"flipped"},
     "torque_rate_limit": {"zero"},  # 0 = off (the default)
     "latency_compensation": {"flipped"},

@@ -16,8 +16,9 @@ STEP = RATE * PERIOD_NS * 1e-9  # 0.4 N m per 250 Hz tick
 
 
 def test_commands_move_at_most_the_rate_limit_per_tick(nodes, ros_env):
+    # gain_ramp_time 0: the Kd change below is a step, which the rate limit alone ramps
     ctl = nodes.start("idic_controller", "-p", "use_force_feedback:=false",
-                      "-p", f"torque_rate_limit:={RATE}")
+                      "-p", f"torque_rate_limit:={RATE}", "-p", "gain_ramp_time:=0.0")
     arm = FakeArm(ros_env)
     try:
         arm.wait_for_controller(log=lambda: nodes.log_text(ctl))
