@@ -164,7 +164,7 @@ class ControllerRuntime:
         self.logger.info(f"{why}: restarting the tick sequence")
         self.joiner.resume(after_stale=False)
         self.controller.reset()
-        self.ramp.finish()
+        self.ramp.finish(restart=True)
         self.latency.reset()
         self.state_period.reset()
         self.shaper.last[:] = 0.0

@@ -161,14 +161,16 @@ class GainRamp:
         self._start_ns = None  # its start time (None: starts at the next tick)
         self._duration_ns = 0
         self.current = gains  # the gains of the last tick
+        self._ticked = False
 
     @property
     def ramping(self) -> bool:
         return self._start is not None
 
     def set_target(self, gains: ImpedanceGains):
-        """New target gains, from the next tick on (ramped unless ramp_time_ns is 0)."""
-        if self.ramp_time_ns <= 0:
+        """New target gains, from the next tick on (ramped unless ramp_time_ns is 0 or no tick
+        has run yet: nothing to bump from)."""
+        if self.ramp_time_ns <= 0 or not self._ticked:
             self.target = self.current = gains
             self._start = self._start_ns = None
             return
@@ -178,6 +180,7 @@ class GainRamp:
 
     def at(self, t_ns: int) -> ImpedanceGains:
         """The gains of the tick at ``t_ns`` (the target object itself once reached)."""
+        self._ticked = True
         if self._start is None:
             return self.current
         if self._start_ns is None:  # the first tick that sees the target starts the ramp
@@ -189,7 +192,10 @@ class GainRamp:
             self.current = interpolated(self._start, self.target, ramp_fraction(tau))
         return self.current
 
-    def finish(self):
-        """The target at once (a new tick sequence: no earlier command to bump from)."""
+    def finish(self, restart: bool = False):
+        """The target at once; ``restart``: a new tick sequence (no earlier command to bump
+        from, nor until its first tick)."""
         self.current = self.target
         self._start = self._start_ns = None
+        if restart:
+            self._ticked = False

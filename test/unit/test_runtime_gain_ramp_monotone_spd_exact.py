@@ -3,7 +3,8 @@ monotonically from the old to the new value, stays SPD with its smallest eigenva
 smaller of the two ends' (concavity of lambda_min along a convex combination), is the old gains at
 the first tick, halfway at half the ramp time (s(1/2) = 1/2), and the new gains exactly from
 gain_ramp_time on.  A change during a ramp restarts it from the gains of the last tick (no jump)
-and reaches the new target a full ramp time later; gain_ramp_time 0 is a step."""
+and reaches the new target a full ramp time later; gain_ramp_time 0 is a step, and so is a change
+before the first tick of a tick sequence (nothing to bump from)."""
 
 import numpy as np
 
@@ -38,6 +39,7 @@ def test_ramp_is_monotone_spd_and_exact_at_the_end():
     gains = sampled(ramp, T0, ticks)
     assert gains[0].Kd is not NEW.Kd and np.array_equal(gains[0].Kd, OLD.Kd)  # s(0) = 0
     fresh = GainRamp(OLD, RAMP_NS)
+    fresh.at(T0 - PERIOD_NS)
     fresh.set_target(NEW)
     fresh.at(T0)
     half = fresh.at(T0 + RAMP_NS // 2)
@@ -66,6 +68,7 @@ def test_ramp_is_monotone_spd_and_exact_at_the_end():
 
 def test_change_during_a_ramp_restarts_from_the_current_gains():
     ramp = GainRamp(OLD, RAMP_NS)
+    ramp.at(T0 - PERIOD_NS)
     ramp.set_target(NEW)
     gains = sampled(ramp, T0, 50)  # 0.2 s into the ramp
     last = gains[-1]
@@ -81,12 +84,20 @@ def test_change_during_a_ramp_restarts_from_the_current_gains():
     assert again[-2] is not third
 
 
-def test_zero_ramp_time_is_a_step():
+def test_zero_ramp_time_and_no_tick_yet_are_a_step():
     ramp = GainRamp(OLD, 0)
     ramp.set_target(NEW)
     assert ramp.at(T0) is NEW and not ramp.ramping
+    # before the first tick (and after a restart of the tick sequence) nothing to bump from
+    ramp = GainRamp(OLD, RAMP_NS)
+    ramp.set_target(NEW)
+    assert ramp.at(T0) is NEW and not ramp.ramping
+    ramp.finish(restart=True)
+    ramp.set_target(OLD)
+    assert ramp.at(0) is OLD
     # a ramp in progress keeps its duration when gain_ramp_time changes
     ramp = GainRamp(OLD, RAMP_NS)
+    ramp.at(T0 - PERIOD_NS)
     ramp.set_target(NEW)
     first = ramp.at(T0)
     ramp.ramp_time_ns = 0
