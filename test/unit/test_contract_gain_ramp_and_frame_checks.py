@@ -1,4 +1,4 @@
-"""runtime.parameters: gain_ramp_time takes [0, 60] s and nothing else (a reason otherwise);
+"""contract.controller: gain_ramp_time takes [0, 60] s and nothing else (a reason otherwise);
 impedance_frame takes base | end_effector, and end_effector only for task rows the hand's rotation
 maps onto themselves (x, y of the planar arm; position and pose of the Panda, not x alone or
 x, z), with a reason naming the rows."""
@@ -7,7 +7,7 @@ import math
 
 from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.core.robots import load_named_arm
-from ddarm_idic.runtime.parameters import controller_parameters
+from ddarm_idic.contract.controller import controller_parameters
 
 
 def checks(arm):
@@ -18,7 +18,7 @@ def checks(arm):
 
 def test_gain_ramp_time_range():
     spec = checks(load_arm_model())["gain_ramp_time"]
-    assert spec.default == 0.5 and not spec.read_only and spec.float_range == (0.0, 60.0)
+    assert spec.default == 0.5 and not spec.read_only and spec.range == (0.0, 60.0)
     for value in (0.0, 0.004, 0.5, 60.0):
         assert spec.check(value) is None, value
     for value in (-0.001, 60.001, math.nan, math.inf, -math.inf, "0.5", True, None):
