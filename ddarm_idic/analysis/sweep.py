@@ -278,6 +278,9 @@ def load_base(params_file, duration: float | None = None, fixed: dict | None = N
         raise SweepError("use_force_feedback: false is not modelled by the ROS-free run")
     if ctl.get("torque_rate_limit", 0.0):
         raise SweepError("torque_rate_limit is not modelled by the ROS-free run: set it to 0")
+    if ctl.get("impedance_frame", "base") != "base":
+        raise SweepError("impedance_frame: end_effector is not modelled by the ROS-free run "
+                         "(base-frame gains only)")
     if traj.get("path", "circle") != "circle":
         raise SweepError(f"trajectory path: {traj['path']!r} is not modelled by the ROS-free run "
                          "(the circle only)")

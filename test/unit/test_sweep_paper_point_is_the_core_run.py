@@ -59,6 +59,8 @@ def test_panda_file_gives_the_panda_scenario():
     ("simulator:\n  ros__parameters:\n    integration_rate: 1000.5\n", "whole number"),
     ("trajectory:\n  ros__parameters:\n    radius: -0.1\n", "trajectory: radius"),
     ("trajectory:\n  ros__parameters:\n    path: poses\n", "the circle only"),
+    ("idic_controller:\n  ros__parameters:\n    impedance_frame: end_effector\n",
+     "impedance_frame: end_effector is not modelled"),
 ])
 def test_bad_parameter_file_refused(tmp_path, text, reason):
     path = tmp_path / "params.yaml"
