@@ -81,7 +81,8 @@ def test_kd_step_is_ramped_without_a_bump(nodes, ros_env):
         assert wait_until(lambda: sim_time() >= end, timeout=300.0), nodes.log_text(ctl)
         log = nodes.log_text(ctl)
         assert "applied ['Kd'] (gains ramped over 0.5 s)" in log, log
-        assert "applied ['Kd'] (gains ramped over 2 s, from the gains of the ramp in progress)" in log
+        restart = "applied ['Kd'] (gains ramped over 2 s, from the gains of the ramp in progress)"
+        assert restart in log, log
         assert sim.poll() is None and ctl.poll() is None, nodes.log_text(ctl)
 
     stamps = np.array([c[0] for c in commands]) * 1e-9

@@ -3,8 +3,8 @@
 axis of the base or the hand, pushes back a target 8 mm behind it.  Frictionless, the plane pushes
 only along n, so at rest the arm's deflection is e = alpha K⁻¹ f with the stiffness it shows in
 the base frame: with K_ee = diag(300, 900, 2700) N/m on the hand's axes that is R K_ee Rᵀ (within
-2 % of |e|), e leaves n (by more than 20 degrees: n is R (1, 1, 1) / √3), and K_ee taken as base-frame gains would predict
-an e more than 25 % off.  The orientation error stays below 1 mrad (no moment at the tool centre
+2 % of |e|), e leaves n (by more than 20 degrees: n is R (1, 1, 1) / √3), and K_ee taken as
+base-frame gains would predict an e more than 25 % off.  The orientation error stays below 1 mrad (no moment at the tool centre
 point)."""
 
 import numpy as np
@@ -72,7 +72,8 @@ def test_end_effector_gains_seen_rotated_in_a_push(nodes, ros_env):
             "-p", f"wall_point:={listed(P0 + GAP * N)}", "-p", f"wall_normal:={listed(N)}",
             params_file=PANDA)
         ctl = nodes.start(
-            "idic_controller", "-p", "impedance_frame:=end_effector", "-p", "wait_for_reference:=true",
+            "idic_controller", "-p", "impedance_frame:=end_effector",
+            "-p", "wait_for_reference:=true",
             "-p", f"Kd:={listed(list(K_EE) + [30.0, 30.0, 10.0])}", params_file=PANDA)
         assert wait_until(lambda: errors and errors[-1][0] >= SETTLED[1] * 1e9, timeout=600.0), (
             nodes.log_text(sim)[-2000:] + nodes.log_text(ctl)[-2000:])
@@ -91,7 +92,7 @@ def test_end_effector_gains_seen_rotated_in_a_push(nodes, ros_env):
     assert np.degrees(np.arccos(e @ N / size)) > 20.0, e
     assert np.linalg.norm(e - naive) > 0.25 * size, (e, naive)
     assert np.linalg.norm(turn) < 1e-3, turn
-    print(f"e = {np.round(e * 1e3, 4).tolist()} mm, alpha K⁻¹ f: R K Rᵀ "
-          f"{np.round(predicted * 1e3, 4).tolist()} mm, K_ee {np.round(naive * 1e3, 4).tolist()} mm;"
+    mm = lambda v: np.round(v * 1e3, 4).tolist()  # noqa: E731
+    print(f"e = {mm(e)} mm, alpha K⁻¹ f: R K Rᵀ {mm(predicted)} mm, K_ee {mm(naive)} mm;"
           f" f = {np.round(f, 3).tolist()} N; |e - prediction| / |e| = "
           f"{np.linalg.norm(e - predicted) / size:.2e}")

@@ -33,7 +33,8 @@ def test_impedance_frame_values_and_tasks():
     for value in ("tool", "", "End_Effector"):
         assert "must be one of ['base', 'end_effector']" in planar.check(value), value
     for task in ("pose", "position"):
-        assert checks(load_named_arm("panda", task))["impedance_frame"].check("end_effector") is None
+        check = checks(load_named_arm("panda", task))["impedance_frame"].check
+        assert check("end_effector") is None
     for arm, rows in ((load_arm_model(None, "ee_link", ["x"]), "[0]"),
                       (load_named_arm("panda", ["x", "z"]), "[0, 2]"),
                       (load_named_arm("panda", ["x", "y", "z", "rz"]), "[0, 1, 2, 5]")):
