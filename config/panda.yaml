@@ -73,6 +73,10 @@ idic_controller:
     join_velocity_tolerance: 0.01  # m/s
     ft_sign: on_environment        # on_environment (the simulator's) | on_sensor
     ft_bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # subtracted from every wrench; ~/zero_ft_sensor
+    target_max_velocity: [0.25, 1.0]      # ~/target_pose, ~/target_twist: m/s, rad/s (norms)
+    target_max_acceleration: [1.0, 4.0]   # m/s^2, rad/s^2
+    target_max_jerk: [10.0, 40.0]         # m/s^3, rad/s^3
+    twist_timeout: 0.1             # s without a ~/target_twist before the reference comes to rest
     input_reliability: auto        # auto (lockstep: reliable, else best_effort) | reliable | best_effort
 
 trajectory:

@@ -40,6 +40,7 @@ from ddarm_idic.ros.executors import make_executor
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros.qos import COMMAND_QOS, RECORD_QOS
 from ddarm_idic.ros.rclpy_internal import TakeOnlySubscription
+from ddarm_idic.ros.target_inputs import TARGET_QOS, TargetInputs
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
 from ddarm_idic.runtime.gain_staging import GainStaging
 from ddarm_idic.runtime.parameters import (
@@ -234,6 +235,9 @@ class IdicControllerNode(Node):
                 JointState, "/joint_states", self._guarded(scheduler.on_state), inputs, raw=True)
         self.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
                                  self._guarded(self._on_reference), latched)
+        # ~/target_pose, ~/target_twist, ~/wrench_reference (docs/nodes.md, "Driving the arm")
+        for msg_type, topic, callback in TargetInputs(self.runtime).topics:
+            self.create_subscription(msg_type, topic, self._guarded(callback), TARGET_QOS)
         self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor)
         pub = self.create_publisher
         # the command a driver acts on: volatile, a driver that joins late must never get old ones

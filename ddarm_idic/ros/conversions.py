@@ -1,7 +1,8 @@
 """Message <-> array conversions of the idic_controller node (docs/nodes.md, docs/interfaces.md).
 
 A /idic/reference trajectory into the runtime's reference, a JointState and a WrenchStamped into
-the numbers the runtime takes, the runtime's status into a diagnostic_msgs/DiagnosticStatus.
+the numbers the runtime takes (a streamed PoseStamped and TwistStamped too), the runtime's
+status into a diagnostic_msgs/DiagnosticStatus.
 """
 
 from __future__ import annotations
@@ -94,6 +95,18 @@ def wrench_reading(msg):
     fv, tv = msg.wrench.force, msg.wrench.torque
     return (msg.header.frame_id, (fv.x, fv.y, fv.z), (tv.x, tv.y, tv.z),
             stamp_to_ns(msg.header.stamp))
+
+
+def pose_target(msg):
+    """(frame_id, position xyz, quaternion xyzw) of a geometry_msgs/PoseStamped."""
+    p, o = msg.pose.position, msg.pose.orientation
+    return msg.header.frame_id, (p.x, p.y, p.z), (o.x, o.y, o.z, o.w)
+
+
+def twist_target(msg):
+    """(frame_id, linear xyz, angular xyz) of a geometry_msgs/TwistStamped."""
+    v, w = msg.twist.linear, msg.twist.angular
+    return msg.header.frame_id, (v.x, v.y, v.z), (w.x, w.y, w.z)
 
 
 def diagnostic_status(status, name: str) -> DiagnosticStatus:

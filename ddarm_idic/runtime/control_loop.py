@@ -5,9 +5,13 @@ Decides nothing itself; it runs the pieces in order (what the node's ``_tick`` d
 1. latency compensation: with a horizon h > 0 the state is predicted to t + h under
    the previous command (:class:`~ddarm_idic.runtime.latency.StatePredictor`) and
    the reference is sampled at t + h (h = 0 in lockstep and timer mode);
-2. the target from :class:`~ddarm_idic.runtime.task_targets.TaskTargets` around the
+2. the target from the source that drives
+   (:class:`~ddarm_idic.runtime.reference_source.ReferenceSource`): /idic/reference through
+   :class:`~ddarm_idic.runtime.task_targets.TaskTargets` around the
    :class:`~ddarm_idic.runtime.reference_joiner.ReferenceJoiner` (hold point, reference
-   or a join to it; R_d too for a task with orientation rows);
+   or a join to it; R_d too for a task with orientation rows), or a streamed target
+   (:class:`~ddarm_idic.runtime.target_stream.TargetStream`); with a wrench reference its
+   f_d at the state (:class:`~ddarm_idic.runtime.force_reference.ForceReference`);
 3. the torque from the core's ``IdicController.compute`` (eqs. 5-19, 28-29);
 4. the command from :class:`~ddarm_idic.runtime.command_shaper.CommandShaper`: the
    torque in ``joints`` order, rate limited; the safe command
@@ -22,10 +26,13 @@ ROS-free: numpy arrays and integer ns in, a :class:`TickResult` out.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .force_reference import ForceReference
+from .reference_source import ReferenceSource
+from .target_stream import TargetStream
 from .task_targets import TaskTargets
 
 
@@ -37,12 +44,15 @@ class TickResult:
     event: object  # a JoinEvent when the target changed at this tick, else None
     failure: str | None  # "singular: ..." | "non-finite: ..." when the safe command was sent
     reference_time_ns: int  # the time the reference was sampled at (t + h)
+    switch: object = None  # a SourceSwitch when another source drives from this tick
+    stream_event: object = None  # a StreamEvent (a twist timed out, a stop ended)
 
 
 class ControlLoop:
     """The pieces of one tick, in order (see the module docstring)."""
 
-    def __init__(self, arm, controller, joiner, shaper, safe, predictor):
+    def __init__(self, arm, controller, joiner, shaper, safe, predictor, stream=None,
+                 force_reference=None, base_frame=None):
         self.arm = arm
         self.controller = controller
         self.joiner = joiner
@@ -50,6 +60,12 @@ class ControlLoop:
         self.safe = safe
         self.predictor = predictor
         self.targets = TaskTargets(arm, joiner)
+        base_frame = base_frame or arm.base_frame
+        self.source = ReferenceSource(
+            self.targets, stream if stream is not None else TargetStream(arm.task_axes),
+            base_frame)
+        self.force_reference = (force_reference if force_reference is not None
+                                else ForceReference(arm, base_frame))
         self._model_order = np.argsort(shaper.order)  # tau_model = command[_model_order]
 
     def previous_torque(self) -> np.ndarray:
@@ -62,7 +78,10 @@ class ControlLoop:
         else:
             qp, dqp = q, dq
         t_ref = t_ns + horizon_ns
-        target, secondary, event = self.targets.sample(t_ref, qp, dqp)
+        target, secondary, event, switch, stream_event = self.source.sample(t_ref, qp, dqp)
+        f_d = self.force_reference.at(qp)  # checked when it arrived: m finite numbers
+        if f_d is not None:
+            target = replace(target, force=f_d)
         failure = None
         try:
             out = self.controller.compute(qp, dqp, f, target, secondary)
@@ -82,7 +101,7 @@ class ControlLoop:
         if out is None:
             error = None
         elif horizon_ns > 0:
-            error = self.targets.error_at(t_ns, q)
+            error = self.source.error_at(t_ns, q)
         else:
             error = out.e
-        return TickResult(command, out, error, event, failure, t_ref)
+        return TickResult(command, out, error, event, failure, t_ref, switch, stream_event)

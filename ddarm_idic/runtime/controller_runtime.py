@@ -26,10 +26,13 @@ from .gain_staging import GainStaging, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
 from .parameters import law_in_effect, reachable_laws
+from .force_reference import ForceReference
 from .reference_joiner import ReferenceJoiner, describe
+from .reference_source import describe_stream_event, describe_switch
 from .safe_command import SafeCommand
 from .state_intake import JointStateIntake, StatePeriod
 from .statistics import TickStatistics
+from .target_stream import StreamLimits, TargetStream
 from .task_targets import joiner_dimension
 from .wrench_intake import WrenchIntake
 
@@ -39,6 +42,15 @@ LOG_INTERVAL = 1.0
 SLOW_TICK = 0.05
 #: Parameters that change the impedance gains.
 GAIN_NAMES = frozenset({"alpha", "Bd", "Kd", "beta_N", "kappa"})
+#: The streamed target's limit parameters and the StreamLimits field of each.
+STREAM_LIMITS = {"target_max_velocity": "velocity", "target_max_acceleration": "acceleration",
+                 "target_max_jerk": "jerk"}
+
+
+def stream_limits(values: dict, base: StreamLimits = StreamLimits()) -> StreamLimits:
+    """``base`` with the target_max_* values among ``values`` (pairs: translation, rotation)."""
+    return StreamLimits(**{field: tuple(float(v) for v in values.get(name, getattr(base, field)))
+                           for name, field in STREAM_LIMITS.items()})
 
 
 class LawUnavailable(ValueError):
@@ -79,8 +91,12 @@ class ControllerRuntime:
         self.shaper = CommandShaper(order, self.period_ns * 1e-9, v["torque_rate_limit"])
         self.safe = SafeCommand(arm, v["safe_command"], self.model_order(v["hold_damping"]),
                                 self.model_order(v["torque_limits"]))
+        self.stream = TargetStream(arm.task_axes, stream_limits(v), v["twist_timeout"])
+        self.force_reference = ForceReference(arm, v["base_frame"])
         self.loop = ControlLoop(arm, self.controller, self.joiner, self.shaper, self.safe,
-                                StatePredictor(arm))
+                                StatePredictor(arm), self.stream, self.force_reference,
+                                v["base_frame"])
+        self.source = self.loop.source
         self.intake = JointStateIntake(joints, order, arm.n)
         self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"])
         self.watchdog = W.StaleWatchdog(v["stale_periods"], v["stale_timeout_min"])
@@ -133,9 +149,16 @@ class ControllerRuntime:
     def report(self, result, stamp, arrival, latency):
         """What a tick (a :class:`~ddarm_idic.runtime.control_loop.TickResult`) tells the log
         and the statistics; ``arrival``: its state callback (``perf`` clock, s)."""
+        if result.switch is not None:
+            self.logger.info(describe_switch(result.switch))
         if result.event is not None:
             self.stats.joins += result.event.plan is not None
             self.logger.info(describe(result.event))
+        if result.stream_event is not None:
+            self.logger.info(describe_stream_event(result.stream_event, self.stream.twist_timeout))
+        if self.source.tick_rejection is not None:
+            self.log("stream-refused", "error", self.source.tick_rejection)
+            self.source.tick_rejection = None
         if result.failure is not None:
             self.stats.safe_commands += 1
             self.log(result.failure.split()[0], "error",
@@ -161,7 +184,7 @@ class ControllerRuntime:
     def restart(self, why):
         """A new tick sequence (a restarted driver): forget what belonged to the old one."""
         self.logger.info(f"{why}: restarting the tick sequence")
-        self.joiner.resume(after_stale=False)
+        self.source.resume(after_stale=False)
         self.controller.reset()
         self.latency.reset()
         self.state_period.reset()
@@ -183,6 +206,8 @@ class ControllerRuntime:
         ctl = self.controller
         if staged.keys() & GAIN_NAMES:
             ctl.gains = gains_with(ctl.gains, staged, self.arm.m)
+        if staged.keys() & STREAM_LIMITS.keys():  # validated: from the next plan, no jump
+            self.stream.set_limits(stream_limits(staged, self.stream.limits))
         setters = {
             "weighting": self._set_weighting,
             "torque_limits": self._set_torque_limits,
@@ -200,6 +225,7 @@ class ControllerRuntime:
             "join_velocity_tolerance": lambda v: setattr(self.joiner, "velocity_tolerance", v),
             "ft_sign": self.wrench.set_sign,
             "ft_bias": self.wrench.set_bias,
+            "twist_timeout": self.stream.set_twist_timeout,
         }
         for name, value in staged.items():
             if name in setters:

@@ -17,12 +17,14 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from ddarm_idic.core.controller import WEIGHTINGS
+from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair
 from ddarm_idic.core.decomposition import BASES
 from ddarm_idic.core.objectives import OBJECTIVES
 from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAW_WEIGHTING, LAWS
 
 from .gain_staging import MAX_GAIN, finite_list_check, gain_check, per_joint_check
 from .safe_command import SAFE_COMMANDS
+from .target_stream import TWIST_TIMEOUT_S, StreamLimits
 from .wrench_intake import FT_SIGNS
 
 MODES = ("lockstep", "realtime", "timer")
@@ -33,6 +35,21 @@ WEIGHTING_VALUES = ("",) + WEIGHTINGS
 #: Sanity bounds of hold_damping (N m s/rad) and ft_bias (N, N m).
 MAX_DAMPING = 1e6
 MAX_BIAS = 1e6
+#: Range of twist_timeout (s).
+TWIST_TIMEOUT_RANGE = (0.0, 60.0)
+
+
+def limit_pair_spec(name, what, units):
+    """The Spec of target_max_<name>: two values, translation then rotation."""
+    low, high = LIMIT_RANGES[name]
+    default = [float(v) for v in getattr(StreamLimits(), name)]
+    return Spec(
+        f"target_max_{name}", default,
+        f"streamed targets (~/target_pose, ~/target_twist): {what} limits of the reference, "
+        f"translation ({units[0]}) then rotation ({units[1]}); norms (|v|, |omega|), used from "
+        "the next plan, from the current reference state (no jump)",
+        lambda v: check_limit_pair(name, v),
+        constraints=f"2 values, each in [{low:g}, {high:g}]")
 
 
 @dataclass(frozen=True)
@@ -194,6 +211,13 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check) -> list:
         S("ft_bias", [0.0] * 6, "sensor bias subtracted from every wrench (fx fy fz tx ty tz, in "
           "its own frame); set by ~/zero_ft_sensor", finite_list_check(6, MAX_BIAS),
           constraints=f"6 values within +-{MAX_BIAS:g}"),
+        limit_pair_spec("velocity", "speed", ("m/s", "rad/s")),
+        limit_pair_spec("acceleration", "acceleration", ("m/s^2", "rad/s^2")),
+        limit_pair_spec("jerk", "jerk", ("m/s^3", "rad/s^3")),
+        S("twist_timeout", TWIST_TIMEOUT_S, "~/target_twist: s (the tick clock: sim time in "
+          "lockstep) without a twist after which the reference comes to rest within the limits",
+          in_range(*TWIST_TIMEOUT_RANGE, low_open=True), float_range=TWIST_TIMEOUT_RANGE,
+          constraints="> 0"),
         S("input_reliability", "auto", "QoS reliability of the /joint_states and /ft_sensor/wrench "
           "subscriptions: auto (reliable in lockstep, best_effort otherwise: the newest state, not "
           "a backlog) | reliable | best_effort (matches any publisher)",

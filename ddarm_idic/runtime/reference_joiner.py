@@ -17,6 +17,12 @@ compared with the arm's end-effector position and velocity:
   the ends) and whose acceleration stays within max(``max_acceleration``, the ends'
   own); after t0 + T the target itself is tracked.
 
+A switch from another source of the target (a streamed target, ``runtime/reference_source.py``)
+hands the joiner that source's last reference state (x_d, x_d', x_d'') with the new reference
+(:meth:`ReferenceJoiner.join_from`): the join then starts there instead of at the arm, and is
+planned whatever the distance (the target stays continuous in position, velocity and
+acceleration).
+
 A hold point is the end-effector position of the first state (at rest, null motion
 only damped).  Re-captured after a stale period or a restart, it is where the arm is
 then; if the arm is moving, a join brings it to rest within the same limits (the hold
@@ -150,6 +156,7 @@ class JoinEvent:
     plan: JoinPlan | None  # None: tracked as is
     hold: np.ndarray | None = None  # the hold point (kind "hold")
     after_stale: bool = False
+    from_state: bool = False  # joined from a given reference state (join_from), not the arm
 
 
 class ReferenceJoiner:
@@ -168,6 +175,7 @@ class ReferenceJoiner:
         self.join = None
         self._check = True  # compare the target with the arm at the next tick
         self._after_stale = False
+        self._from = None  # join_from: the (x, x', x'') the next check starts from
         self._last_ddx = np.zeros(m)
         self._zero = np.zeros(m)
 
@@ -177,12 +185,28 @@ class ReferenceJoiner:
         """A new valid reference: joined (if needed) from the next tick on."""
         self.reference, self.start_ns = reference, int(start_ns)
         self._check = True
+        self._from = None
+
+    def join_from(self, state):
+        """The next check joins the reference (set first) from ``state`` = (x, x', x'') — the
+        previous source's reference state at that tick — rather than from the arm, always
+        with a join (continuous in position, velocity and acceleration)."""
+        if self.reference is None:
+            raise ValueError("join_from needs a reference (set_reference first)")
+        self._from = tuple(np.array(s, dtype=float) for s in state)
+        self._check = True
+
+    @property
+    def joins_from_state(self) -> bool:
+        """True while a :meth:`join_from` waits for the next check."""
+        return self._from is not None
 
     def resume(self, after_stale: bool = True):
         """Input was stale or the tick sequence restarted: re-check the target at the next tick
         (without a reference: re-capture the hold point where the arm is then)."""
         self._check = True
         self._after_stale = after_stale
+        self._from = None  # the arm is what counts after a stale period or a restart
         self.join = None
         if self.reference is None:
             self.hold = None
@@ -227,10 +251,20 @@ class ReferenceJoiner:
     def _check_target(self, t_ns, arm_state):
         self._check = False
         after_stale, self._after_stale = self._after_stale, False
+        limits = (self.max_speed, self.max_acceleration)
+        if self._from is not None:  # a source switch: from the previous source's state, always
+            start, self._from = self._from, None
+            xt, vt, _ = self._target(t_ns)
+            plan = plan_join(t_ns, start, lambda T: self._target(t_ns + int(round(T * 1e9))),
+                             *limits)
+            self.join = plan.join
+            return JoinEvent("reference", t_ns, (t_ns - self.start_ns) * 1e-9,
+                             float(np.linalg.norm(xt - start[0])),
+                             float(np.linalg.norm(vt - start[1])), plan, self.hold,
+                             from_state=True)
         x, v = arm_state()
         # the previous target's acceleration (the torque does not step), none after a stale period
         start = (x, v, self._zero if after_stale else self._last_ddx)
-        limits = (self.max_speed, self.max_acceleration)
         if self.reference is None and self.hold is None:
             speed = float(np.linalg.norm(v))
             if not after_stale or speed <= self.velocity_tolerance:
@@ -270,9 +304,10 @@ def describe(event: JoinEvent) -> str:
         return (f"{head}; the arm is {event.distance_m * 1e3:.3f} mm and "
                 f"{event.speed_difference:.4f} m/s from it: tracked as is")
     plan = event.plan
+    what = "the reference state" if event.from_state else "the arm"
     return (
-        f"{head}; the arm is {event.distance_m * 1e3:.3f} mm and {event.speed_difference:.4f} m/s "
-        f"from it: joined from the arm over {plan.join.duration_s:.3f} s (peak "
+        f"{head}; {what} is {event.distance_m * 1e3:.3f} mm and {event.speed_difference:.4f} m/s "
+        f"from it: joined from {what} over {plan.join.duration_s:.3f} s (peak "
         f"{plan.peak_speed:.3f} m/s, {plan.peak_acceleration:.3f} m/s^2"
         + ("" if plan.within_limits else "; the limits cannot be met: the least-violating join")
         + ")"

@@ -109,7 +109,7 @@ class Scheduler:
 
     def on_reference(self, reference, start_ns: int):
         """A valid reference (start time ``start_ns``) replaces the active one."""
-        self.rt.loop.targets.set_reference(reference, start_ns)
+        self.rt.source.set_reference(reference, start_ns)
         self.logger.info(
             f"reference: {len(reference.times)} points over {reference.duration:.3f} s, "
             f"start time {start_ns * 1e-9:.6f} s")
@@ -126,6 +126,8 @@ class Scheduler:
         latency = self._sent(result.command, stamp)
         if result.out is not None:
             port.publish_outputs(result, stamp)
+        if result.switch is not None:  # after the command: the status is not on its way
+            self._set_status(source=result.switch.source)
         rt.report(result, stamp, arrival, latency)
 
     def _sent(self, command, stamp):
@@ -226,7 +228,7 @@ class LockstepScheduler(Scheduler):
             self._restart(rule.last, stamp)
         elif rule.last is not None and stamp - rule.last > rt.wrench.max_age_ns:
             # a gap in sim time (a simulator that ran periods without us): the arm moved on
-            rt.joiner.resume(after_stale=True)
+            rt.source.resume(after_stale=True)
             self.logger.warn(f"no tick for {(stamp - rule.last) * 1e-9:.3f} s of state time")
         self._cancel_pending()
         if rt.use_force_feedback and port.wrench_publishers() > 0:
@@ -307,7 +309,7 @@ class SupervisedScheduler(Scheduler):
         state = super()._accept(raw)
         rt = self.rt
         if state is not None and rt.watchdog.alive(self._watch_time()):
-            rt.joiner.resume(after_stale=True)
+            rt.source.resume(after_stale=True)
             rt.state_period.reset()  # the silence was not a driver period
             self.logger.info("valid JointState again: control resumed")
             self._set_status(state_input="valid")

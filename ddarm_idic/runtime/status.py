@@ -5,15 +5,22 @@ each change): the ``mode``; ``state_input`` ``none`` (no valid JointState yet), 
 ``stale`` (real-time modes: the safe command is commanded); ``reference`` ``none`` or
 ``received``; ``holding_for_reference`` ``true`` while a lockstep controller with
 ``wait_for_reference`` holds its first tick; ``wrench_publishers`` the publishers its wrench
-reader has matched.  The level is ``warn`` while stale, else ``ok``.  Only rare events change
-it (never every tick).  ROS-free.
+reader has matched; ``source`` which input drives the target: ``reference`` (/idic/reference,
+or the hold before one), ``target_pose`` or ``target_twist`` (runtime/reference_source.py).
+The level is ``warn`` while stale, else ``ok``.  Only rare events change it (never every
+tick).  ROS-free.
 """
 
 from __future__ import annotations
 
+from .reference_source import SOURCES
+
 #: The keys of :meth:`ControllerStatus.values`, in order.
-KEYS = ("mode", "state_input", "reference", "holding_for_reference", "wrench_publishers")
+KEYS = ("mode", "state_input", "reference", "holding_for_reference", "wrench_publishers",
+        "source")
 STATE_INPUTS = ("none", "valid", "stale")
+#: What the message says the controller follows, per source.
+FOLLOWING = {"target_pose": "following ~/target_pose", "target_twist": "following ~/target_twist"}
 
 
 class ControllerStatus:
@@ -25,6 +32,7 @@ class ControllerStatus:
         self.reference = "none"
         self.holding_for_reference = bool(holding_for_reference)
         self.wrench_publishers = 0
+        self.source = "reference"
 
     def set(self, **fields) -> bool:
         """Change the given fields; True when one of them has a new value."""
@@ -34,6 +42,8 @@ class ControllerStatus:
                 raise KeyError(f"not a status field: {key}")
             if key == "state_input" and value not in STATE_INPUTS:
                 raise ValueError(f"state_input must be one of {STATE_INPUTS}, got {value!r}")
+            if key == "source" and value not in SOURCES:
+                raise ValueError(f"source must be one of {SOURCES}, got {value!r}")
             if getattr(self, key) != value:
                 setattr(self, key, value)
                 changed = True
@@ -51,6 +61,8 @@ class ControllerStatus:
             return "waiting for /idic/reference (wait_for_reference)"
         if self.state_input == "none":
             return "ready, waiting for the first valid JointState"
+        if self.source in FOLLOWING:
+            return "controlling: " + FOLLOWING[self.source]
         if self.reference == "none":
             return "controlling: holding the end-effector until a reference arrives"
         return "controlling: following the reference"

@@ -328,10 +328,19 @@ class TargetStream:
             self._replan(fresh)
         return self._reference()
 
+    def reference_at(self, t_ns: int) -> TaskReference | None:
+        """The reference at ``t_ns`` on the plan in force, nothing planned or changed (e.g. the
+        published error of a tick whose reference was sampled ahead); None before :meth:`reset`."""
+        if self._state is None:
+            return None
+        if self._plan is None:
+            return self._reference()
+        return self._reference(self._evaluate(int(t_ns))[0])
+
     # ------------------------------------------------------------------ internals
 
-    def _reference(self) -> TaskReference:
-        _, p, v, a, R, w, dw = self._state
+    def _reference(self, state=None) -> TaskReference:
+        _, p, v, a, R, w, dw = self._state if state is None else state
         rows = self._omega_rows
         return TaskReference(p.copy(), np.concatenate((v, w[rows])), np.concatenate((a, dw[rows])),
                              R.copy() if self.orientation else None)

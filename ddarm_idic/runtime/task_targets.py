@@ -12,6 +12,8 @@ reference or a join, which never jumps):
   quintic in (p, phi) from the arm's pose to the target's.  While the reference is
   tracked as is (no join), its R_d, omega_d, omega_d' are passed through unchanged.
   A join to an orientation more than pi from the arm's takes the short way round.
+  A join from another source's reference state (:meth:`TaskTargets.join_from`) is anchored at
+  that state's R_d instead: phi = 0, phi' = omega_d, phi'' = omega_d' there.
 
 The joiner's speed and acceleration limits then bound the norm of the whole y' (m/s
 and rad/s together).  ROS-free.
@@ -76,6 +78,30 @@ class TaskTargets:
         else:
             self.joiner.set_reference(reference, start_ns)
 
+    def join_from(self, state: TaskReference):
+        """The next :meth:`sample` joins the reference (set first) from ``state``, the reference
+        state of the source that drove until now (runtime/reference_source.py), not the arm."""
+        if not self.orientation:
+            self.joiner.join_from((state.x, state.dx, state.ddx))
+            return
+        mp = self._mp
+        w, dw = np.zeros(3), np.zeros(3)  # rates about axes outside the task rows: taken as 0
+        w[self._rows], dw[self._rows] = state.dx[mp:], state.ddx[mp:]
+        self.anchor = np.array(state.rotation, dtype=float)  # phi = 0 at the state's R_d
+        self.joiner.join_from((np.concatenate((state.x, np.zeros(3))),
+                               np.concatenate((state.dx[:mp], w)),
+                               np.concatenate((state.ddx[:mp], dw))))
+
+    def arm_reference(self, q, dq) -> TaskReference:
+        """The arm at (q, q') as a reference state: its pose and twist, no acceleration."""
+        arm, mp = self.arm, self._mp
+        x, v = self._arm_state(q, dq)
+        zero = np.zeros(arm.m)
+        if not self.orientation:
+            return TaskReference(x, v, zero)
+        R = end_effector_pose(arm, q)[1]
+        return TaskReference(x[:mp], np.concatenate((v[:mp], v[mp:][self._rows])), zero, R)
+
     def _arm_state(self, q, dq):
         arm = self.arm
         if not self.orientation:
@@ -94,7 +120,8 @@ class TaskTargets:
         if not self.orientation:
             x_d, dx_d, ddx_d, secondary, event = joiner.sample(t_ns, lambda: self._arm_state(q, dq))
             return TaskReference(x_d, dx_d, ddx_d), secondary, event
-        if joiner._check:  # the joiner compares the target with the arm at this tick: re-anchor
+        if joiner._check and not joiner.joins_from_state:
+            # the joiner compares the target with the arm at this tick: re-anchor
             self.anchor = end_effector_pose(self.arm, q)[1]
         y, dy, ddy, secondary, event = joiner.sample(t_ns, lambda: self._arm_state(q, dq))
         if joiner.join is None and joiner.reference is not None:
@@ -126,7 +153,10 @@ class TaskTargets:
     def error_at(self, t_ns: int, q) -> np.ndarray:
         """e = x_d - x of the arm at q against the target at ``t_ns`` (eq. 20; log(R_d R^T) on
         the orientation rows)."""
-        target = self.target_at(t_ns)
+        return self.error_against(self.target_at(t_ns), q)
+
+    def error_against(self, target: TaskReference, q) -> np.ndarray:
+        """e = x_d - x of the arm at q against ``target``."""
         if not self.orientation:
             return target.x - end_effector_position(self.arm, q)
         p, R = end_effector_pose(self.arm, q)

@@ -1,0 +1,77 @@
+"""The idic_controller's driving inputs: ~/target_pose, ~/target_twist, ~/wrench_reference.
+
+Each message is converted (``ros/conversions.py``) and handed to the runtime when it arrives
+(``runtime/reference_source.py``, ``runtime/force_reference.py``): checked then, applied at the
+next tick; a rejected one is logged with its reason (throttled per kind of fault) and changes
+nothing.  docs/nodes.md, "Driving the arm".
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ddarm_idic.ros.conversions import pose_target, twist_target, wrench_reading
+
+#: RELIABLE (a single "go there" is not lost), VOLATILE, KEEP_LAST 1: only the newest counts.
+TARGET_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+
+
+def _kind(topic, why):
+    """The throttle kind of a rejection: one per topic and kind of fault."""
+    return f"{topic}-" + " ".join(why.split()[:2])
+
+
+class TargetInputs:
+    """The three subscriptions' callbacks on a ControllerRuntime (``topics``: what the node
+    subscribes: (message type, topic, callback))."""
+
+    def __init__(self, runtime):
+        self.rt = runtime
+        self.topics = ((PoseStamped, "~/target_pose", self.on_pose),
+                       (TwistStamped, "~/target_twist", self.on_twist),
+                       (WrenchStamped, "~/wrench_reference", self.on_wrench))
+
+    def on_pose(self, msg):
+        frame, position, quaternion = pose_target(msg)
+        source = self.rt.source
+        before = source.pending or source.source
+        why = source.offer_pose(frame, position, quaternion)
+        if why:
+            self.rt.log(_kind("target_pose", why), "warn",
+                        f"rejected ~/target_pose: {why}; keeping the previous target")
+        elif before != "target_pose":
+            self.rt.logger.info(
+                f"~/target_pose: position {np.round(position, 6).tolist()} m, orientation "
+                f"{np.round(quaternion, 6).tolist()}; it drives from the next tick "
+                f"(was {before})")
+
+    def on_twist(self, msg):
+        frame, linear, angular = twist_target(msg)
+        source = self.rt.source
+        before = source.pending or source.source
+        why = source.offer_twist(frame, linear, angular)
+        if why:
+            self.rt.log(_kind("target_twist", why), "warn",
+                        f"rejected ~/target_twist: {why}; keeping the previous target")
+        elif before != "target_twist":
+            self.rt.logger.info(
+                f"~/target_twist: linear {np.round(linear, 6).tolist()} m/s, angular "
+                f"{np.round(angular, 6).tolist()} rad/s; it drives from the next tick "
+                f"(was {before})")
+
+    def on_wrench(self, msg):
+        frame, force, torque, _ = wrench_reading(msg)
+        reference = self.rt.force_reference
+        before = (reference.active, reference.frame)
+        why = reference.offer(frame, force, torque)
+        if why:
+            self.rt.log(_kind("wrench_reference", why), "warn",
+                        f"rejected ~/wrench_reference: {why}; keeping f_d = "
+                        f"{reference.describe()}")
+        elif (reference.active, reference.frame) != before:
+            self.rt.logger.info(f"~/wrench_reference: f_d = {reference.describe()} from the next "
+                                "tick")
