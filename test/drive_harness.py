@@ -252,7 +252,7 @@ def drive(nodes, ros_env, duration, script=None, before=None, panda=False, contr
     """Run the simulator and the controller in lockstep for ``duration`` s with a client.
 
     ``before(client)`` publishes what the first tick must have (then the controller's log line
-    ``wait_log`` is waited for before the simulator starts); ``script(client, t_ns)`` runs at
+    ``wait_log``, unless None, is waited for before the simulator starts); ``script(client, t_ns)`` runs at
     every tick state.  Returns the :class:`Run`."""
     params = PANDA if panda else None
     kw = {} if params is None else {"params_file": params}
@@ -263,6 +263,7 @@ def drive(nodes, ros_env, duration, script=None, before=None, panda=False, contr
         assert client.wait_for_controller(), nodes.log_text(ctl)
         if before is not None:
             before(client)
+        if before is not None and wait_log:
             assert wait_until(lambda: wait_log in nodes.log_text(ctl), 30.0), nodes.log_text(ctl)
         sim = nodes.start("simulator", "-p", f"duration:={duration}", "-p",
                           f"wait_for_subscribers:=['{TICK_STATES}']", *simulator, **kw)
