@@ -46,6 +46,9 @@ def parse(argv):
                    help="f_d: the force to exert on the surface (N, base frame)")
     p.add_argument("--dwell", type=float, default=1.2, help="s per corner and per step")
     p.add_argument("--press-for", type=float, default=1.5, help="s of pressing")
+    p.add_argument("--ramp", type=float, default=0.5,
+                   help="s over which f_d is ramped in and out (a step of f_d on a stiff "
+                        "surface overshoots)")
     p.add_argument("--wall-clock", action="store_true", help="use_sim_time false")
     return p.parse_args(argv)
 
@@ -84,21 +87,32 @@ def main(argv=None):
         pose_pub.publish(msg)
         node.get_logger().info(f"target {[round(v, 4) for v in point]}")
 
-    def wrench(force):
+    def wrench(force, log=True):
         msg = WrenchStamped()
         msg.header.stamp, msg.header.frame_id = node.get_clock().now().to_msg(), args.frame
-        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = force
+        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(f) for f in force)
         wrench_pub.publish(msg)
-        node.get_logger().info(f"f_d {list(force)} N")
+        if log:
+            node.get_logger().info(f"f_d {[round(f, 3) for f in force]} N")
+
+    def ramp(t0, start, end):
+        """f_d from ``start`` to ``end`` over args.ramp s from t0, at 50 Hz."""
+        count = max(int(round(args.ramp * 50)), 1)
+        return [(t0 + args.ramp * k / count,
+                 lambda s=k / count: wrench([a + s * (b - a) for a, b in zip(start, end)],
+                                            log=s in (0.0, 1.0)))
+                for k in range(count + 1)]
 
     corners = square(args.corner, args.side, args.plane)
     # (seconds after the start, action)
     steps = [(k * args.dwell, lambda c=c: pose(c)) for k, c in enumerate(corners)]
     t = len(corners) * args.dwell
-    steps += [(t, lambda: pose(args.press_at)),  # onto the surface, at rest there ...
-              (t + 2 * args.dwell, lambda: wrench(args.force)),  # ... then press
-              (t + 2 * args.dwell + args.press_for, lambda: wrench((0.0, 0.0, 0.0))),  # let go
-              (t + 3 * args.dwell + args.press_for, lambda: pose(corners[0]))]
+    zero = (0.0, 0.0, 0.0)
+    press, release = t + 2 * args.dwell, t + 2 * args.dwell + args.press_for
+    steps += [(t, lambda: pose(args.press_at))]  # onto the surface, at rest there ...
+    steps += ramp(press, zero, args.force)  # ... then press
+    steps += ramp(release, args.force, zero)  # let go
+    steps += [(release + args.ramp + args.dwell, lambda: pose(corners[0]))]
     end = steps[-1][0] + 2 * args.dwell
     try:
         deadline = time.monotonic() + 60.0

@@ -26,11 +26,11 @@ def test_example_draws_the_square_and_presses(nodes, ros_env, tmp_path):
                 [sys.executable, str(REPO / "examples" / "drive_square.py"),
                  "--corner", str(CORNER[0]), str(CORNER[1]), "0.0", "--side", str(SIDE),
                  "--dwell", str(DWELL), "--press-at", str(WALL), "0.0", "0.0",
-                 "--press-for", str(PRESS_FOR)],
+                 "--press-for", str(PRESS_FOR), "--ramp", "0.2"],
                 env=ros_env, stdout=log, stderr=subprocess.STDOUT))
 
     try:
-        # 5 corners, 2 dwells onto the wall, the press, a dwell, 2 dwells back: 8.8 s
+        # 5 corners, 2 dwells onto the wall, the press, a ramp and a dwell, 2 dwells back: 9 s
         run = drive(nodes, ros_env, 9.4, before=start, wait_log=None,
                     simulator=("-p", f"wall_position:={WALL}"))
         assert procs[0].wait(timeout=60) == 0, log_path.read_text()
@@ -46,9 +46,9 @@ def test_example_draws_the_square_and_presses(nodes, ros_env, tmp_path):
     assert reached == sorted(reached), reached
     pressing = np.flatnonzero(run.force[:, 0] > 1.0)
     assert len(pressing) > 0.8 * PRESS_FOR / 0.004, len(pressing)
-    late = pressing[len(pressing) // 2:]  # the steady half of the press
+    late = pressing[len(pressing) // 3: 2 * len(pressing) // 3]  # between the ramps
     print(f"corners reached at {run.t[reached].round(3).tolist()} s; pressing "
-          f"{run.t[pressing[0]]:.3f}..{run.t[pressing[-1]]:.3f} s, mean force of its second half "
+          f"{run.t[pressing[0]]:.3f}..{run.t[pressing[-1]]:.3f} s, mean force of its middle third "
           f"{run.force[late, 0].mean():.4f} N")
     assert np.abs(run.x_d[late, 0] - WALL).max() < 1e-9
     assert abs(run.force[late, 0].mean() - FORCE) < 0.5
