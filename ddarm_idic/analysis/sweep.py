@@ -41,7 +41,7 @@ from ddarm_idic.core.task import NAMED_TASKS
 from ddarm_idic.core.trajectory import CirclePath, SpatialCircle
 from ddarm_idic.runtime.gain_staging import gain_matrix
 from ddarm_idic.runtime.latency import StatePredictor
-from ddarm_idic.runtime.parameters import law_in_effect
+from ddarm_idic.runtime.law_choice import law_in_effect
 
 from . import comparison, stability
 

@@ -64,6 +64,7 @@ from ddarm_idic.analysis.comparison import (  # noqa: F401  re-exported: compare
     null_velocity_errors,
     run_window,
 )
+from ddarm_idic.contract import topics as T
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS, LAWS
 
 #: compare --nodes: the ROS domain when ROS_DOMAIN_ID is unset (make demo's DEMO_ROS_DOMAIN_ID,
@@ -73,7 +74,7 @@ NODES_DOMAIN_ID = 77
 #: time for the 0.5 s start delay and the 6 s path)
 NODES_TAIL_S = 0.1
 #: the topics of a bag the comparison reads (analysis.recompute)
-ANALYSED_TOPICS = ("/joint_states", "/ft_sensor/wrench", "/idic/reference")
+ANALYSED_TOPICS = (T.JOINT_STATES.name, T.WRENCH.name, T.REFERENCE.name)
 
 
 # ----------------------------------------------------------------------------- sources of runs

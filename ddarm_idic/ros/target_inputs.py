@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from ddarm_idic.contract import topics as T
 from ddarm_idic.ros.conversions import pose_target, twist_target, wrench_reading
+from ddarm_idic.ros.qos import profile
 
 #: RELIABLE (a single "go there" is not lost), VOLATILE, KEEP_LAST 1: only the newest counts.
-TARGET_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
+TARGET_QOS = profile(T.TARGET_POSE.qos)
 
 
 def _kind(topic, why):
@@ -31,9 +30,9 @@ class TargetInputs:
 
     def __init__(self, runtime):
         self.rt = runtime
-        self.topics = ((PoseStamped, "~/target_pose", self.on_pose),
-                       (TwistStamped, "~/target_twist", self.on_twist),
-                       (WrenchStamped, "~/wrench_reference", self.on_wrench))
+        self.topics = ((PoseStamped, T.TARGET_POSE.private, self.on_pose),
+                       (TwistStamped, T.TARGET_TWIST.private, self.on_twist),
+                       (WrenchStamped, T.WRENCH_REFERENCE.private, self.on_wrench))
 
     def on_pose(self, msg):
         frame, position, quaternion = pose_target(msg)

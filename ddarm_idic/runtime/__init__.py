@@ -1,4 +1,4 @@
-"""The controller's runtime, without ROS: what ``nodes/idic_controller.py`` calls.
+"""The nodes' rules, without ROS: what ``nodes/idic_controller.py`` (and the simulator) call.
 
 Each module is one idea, a small class with plain numbers in and decisions out, and
 its own unit tests (``test/unit/test_runtime_*.py``).  The node declares parameters,
@@ -23,8 +23,13 @@ module                   decides
 ``watchdog``             when the real-time input is stale (missed driver periods, a floor)
 ``safe_command``         zero_torque or hold (gravity compensation + joint damping)
 ``command_shaper``       joints order, rate limit, the safe command never delayed
-``gain_staging``         which parameter values are valid; all applied at the next tick
+``gain_staging``         which gains are valid; all changes applied at the next tick
+``law_choice``           which control law runs (controller_law, the deprecated weighting)
 ``control_loop``         one tick: prediction, target, core torque, command
 ``statistics``           tick cost and latency for the exit line
+``sim_setup``            the simulator's start pose and contact from its parameters
+``pacing``               the simulator's loops on the wall clock: the lockstep wait for a
+                         command, the real-time pacing and real-time factor
+``sim_run``              what the simulator counts, and its summary line
 =======================  ==================================================================
 """

@@ -25,8 +25,8 @@ from .control_loop import ControlLoop
 from .gain_staging import GainStaging, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
-from .parameters import law_in_effect, reachable_laws
 from .force_reference import ForceReference
+from .law_choice import law_in_effect, reachable_laws
 from .reference_joiner import ReferenceJoiner, describe
 from .reference_source import describe_stream_event, describe_switch
 from .safe_command import SafeCommand
@@ -60,7 +60,7 @@ class LawUnavailable(ValueError):
 class ControllerRuntime:
     """The pieces and the mode-independent rules (see the module docstring).
 
-    ``values``: the declared parameter values by name (runtime/parameters.py), ``order``: the
+    ``values``: the declared parameter values by name (contract/controller.py), ``order``: the
     model index of each of ``joints``, ``law``: the law in effect.
     """
 

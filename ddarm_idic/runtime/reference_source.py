@@ -29,8 +29,6 @@ from ddarm_idic.core.pose_path import quaternion_rotation
 from .target_stream import UNIT_TOLERANCE, TargetStream
 
 SOURCES = ("reference", "target_pose", "target_twist")
-TOPICS = {"reference": "/idic/reference", "target_pose": "~/target_pose",
-          "target_twist": "~/target_twist"}
 
 
 @dataclass
@@ -210,9 +208,8 @@ def describe_switch(switch: SourceSwitch) -> str:
     where = np.round(np.asarray(s.x), 6).tolist() if s is not None else "?"
     how = ("joined from the stream's reference state" if switch.source == "reference"
            else "planned from the reference state")
-    return (f"source: {switch.source} ({TOPICS[switch.source]}) drives from "
-            f"{switch.tick_ns * 1e-9:.6f} s, was {switch.previous}; {how} (x_d {where}, "
-            f"|x_d'| {speed:.4f})")
+    return (f"source: {switch.source} drives from {switch.tick_ns * 1e-9:.6f} s, was "
+            f"{switch.previous}; {how} (x_d {where}, |x_d'| {speed:.4f})")
 
 
 def describe_stream_event(event: StreamEvent, twist_timeout: float) -> str:

@@ -27,8 +27,8 @@ def test_switches_are_reported_and_joined(nodes, ros_env):
                 before=lambda c: c.reference(0, CIRCLE, CIRCLE.duration),
                 wait_log="reference: 1501 points")
     assert run.sources == ["reference", "target_pose", "reference"], run.sources
-    assert "source: target_pose (~/target_pose) drives from 1.2" in run.logs
-    assert "source: reference (/idic/reference) drives from 1.7" in run.logs
+    assert "source: target_pose drives from 1.2" in run.logs
+    assert "source: reference drives from 1.7" in run.logs
     assert "joined from the reference state over" in run.logs
     speed, acceleration = run.reference_speed(), run.reference_acceleration()
     error = np.linalg.norm(run.e[:, :2], axis=1)

@@ -18,7 +18,7 @@ VELOCITY, ACCELERATION = 0.25, 1.0  # the default target_max_velocity / _acceler
 
 def test_step_within_the_limits_and_settled(nodes, ros_env):
     run = drive(nodes, ros_env, 2.2, panda=True, before=lambda c: c.pose(TARGET, DOWN))
-    assert "source: target_pose (~/target_pose) drives from 0.000000 s" in run.logs
+    assert "source: target_pose drives from 0.000000 s" in run.logs
     speed, acceleration = run.reference_speed(), run.reference_acceleration()
     turn_rate, _ = run.rotation_rates()
     R_target = np.diag([1.0, -1.0, -1.0])

@@ -14,7 +14,7 @@ VELOCITY, ACCELERATION = 0.25, 1.0  # the default target_max_velocity / _acceler
 
 def test_step_within_the_limits_and_settled(nodes, ros_env):
     run = drive(nodes, ros_env, 2.0, before=lambda c: c.pose((*TARGET, 0.0)))
-    assert "source: target_pose (~/target_pose) drives from 0.000000 s" in run.logs
+    assert "source: target_pose drives from 0.000000 s" in run.logs
     speed, acceleration = run.reference_speed(), run.reference_acceleration()
     print(f"peak reference speed {speed.max():.5f} m/s, acceleration {acceleration.max():.5f} "
           f"m/s^2, largest command step {run.largest_command_step():.3f} N m, final error "

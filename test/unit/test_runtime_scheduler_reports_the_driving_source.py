@@ -4,7 +4,7 @@ new target limits and twist_timeout are checked by their specs and applied at th
 
 import numpy as np
 
-from ddarm_idic.runtime.parameters import controller_parameters
+from ddarm_idic.contract.controller import controller_parameters
 from ddarm_idic.runtime.target_stream import StreamLimits
 from reference_source_cases import circle_reference
 from scheduler_port import JOINTS, PERIOD_NS, Q0, make
@@ -40,8 +40,8 @@ def test_each_switch_is_in_the_status_and_the_log():
     assert sources(port) == ["reference", "target_pose", "target_twist", "reference"]
     lines = [text for _, text in logger.lines if text.startswith("source: ")]
     assert len(lines) == 3, lines
-    assert lines[0].startswith("source: target_pose (~/target_pose) drives from 0.004000 s")
-    assert lines[2].startswith("source: reference (/idic/reference) drives from 0.044000 s")
+    assert lines[0].startswith("source: target_pose drives from 0.004000 s")
+    assert lines[2].startswith("source: reference drives from 0.044000 s")
     assert "joined from the reference state" in logger.text()
 
 
