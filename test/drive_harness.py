@@ -252,8 +252,8 @@ def drive(nodes, ros_env, duration, script=None, before=None, panda=False, contr
     """Run the simulator and the controller in lockstep for ``duration`` s with a client.
 
     ``before(client)`` publishes what the first tick must have (then the controller's log line
-    ``wait_log``, unless None, is waited for before the simulator starts); ``script(client, t_ns)`` runs at
-    every tick state.  Returns the :class:`Run`."""
+    ``wait_log``, unless None, is waited for before the simulator starts);
+    ``script(client, t_ns)`` runs at every tick state.  Returns the :class:`Run`."""
     params = PANDA if panda else None
     kw = {} if params is None else {"params_file": params}
     arm = panda_arm() if panda else planar_arm()
