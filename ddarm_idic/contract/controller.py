@@ -14,8 +14,10 @@ from ddarm_idic.core.decomposition import BASES
 from ddarm_idic.core.impedance_frame import IMPEDANCE_FRAMES, frame_unavailable
 from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAWS
 from ddarm_idic.core.objectives import OBJECTIVES
+from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair
 from ddarm_idic.runtime.gain_staging import MAX_GAIN, gain_check
 from ddarm_idic.runtime.safe_command import SAFE_COMMANDS
+from ddarm_idic.runtime.target_stream import TWIST_TIMEOUT_S, StreamLimits
 from ddarm_idic.runtime.wrench_intake import FT_SIGNS
 
 from .parameters import Spec, finite_list, in_range, integer_in, one_of, per_joint
@@ -29,6 +31,21 @@ WEIGHTING_VALUES = ("",) + WEIGHTINGS
 #: Sanity bounds of hold_damping (N m s/rad) and ft_bias (N, N m).
 MAX_DAMPING = 1e6
 MAX_BIAS = 1e6
+#: Range of twist_timeout (s).
+TWIST_TIMEOUT_RANGE = (0.0, 60.0)
+
+
+def target_limit_spec(name, what, units):
+    """The Spec of target_max_<name> (the streamed targets' limits): two values, translation
+    then rotation."""
+    low, high = LIMIT_RANGES[name]
+    return Spec(
+        f"target_max_{name}", [float(v) for v in getattr(StreamLimits(), name)],
+        f"streamed targets (~/target_pose, ~/target_twist): {what} limits of the reference, "
+        f"translation ({units[0]}) then rotation ({units[1]}), norms; used from the next plan, "
+        "from the current reference state (no jump)",
+        lambda value: check_limit_pair(name, value),
+        constraints=f"2 values, each in [{low:g}, {high:g}]")
 
 #: Declared before the model is loaded (it says where the model comes from).
 MODEL_SOURCE = Spec(
@@ -169,6 +186,12 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
         S("ft_bias", [0.0] * 6, "sensor bias subtracted from every wrench (fx fy fz tx ty tz, "
           "in its own frame); set by ~/zero_ft_sensor", finite_list(6, MAX_BIAS),
           constraints=f"6 values within +-{MAX_BIAS:g}"),
+        target_limit_spec("velocity", "speed", ("m/s", "rad/s")),
+        target_limit_spec("acceleration", "acceleration", ("m/s^2", "rad/s^2")),
+        target_limit_spec("jerk", "jerk", ("m/s^3", "rad/s^3")),
+        S("twist_timeout", TWIST_TIMEOUT_S, "~/target_twist: s (of the tick clock: sim time in "
+          "lockstep) without a twist after which the reference comes to rest within the limits",
+          in_range(*TWIST_TIMEOUT_RANGE, low_open=True), range=TWIST_TIMEOUT_RANGE),
         S("input_reliability", "auto", "QoS reliability of the /joint_states and "
           "/ft_sensor/wrench subscriptions: auto (reliable in lockstep, best_effort otherwise: "
           "the newest state, not a backlog) | reliable | best_effort (matches any publisher)",
