@@ -46,11 +46,11 @@ from ddarm_idic.core.robots import ARMS
 from ddarm_idic.core.task import NAMED_TASKS
 from ddarm_idic.runtime.gain_staging import gain_matrix
 from ddarm_idic.analysis.run_metrics import WEIGHTINGS, AnalysisError, metrics, recompute
+from ddarm_idic.bag.reading import BagReadError, read_run
 
 #: The defaults of the options that a params file may give instead.
 DEFAULTS = {"kappa": 100.0, "ee_frame": "ee_link", "task_axes": "x,y", "normal_axis": "x",
             "objective": "manipulability", "basis": "euclidean"}
-from ddarm_idic.bag.reading import BagReadError, read_run
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -47,7 +47,7 @@ from ddarm_idic.core.contact import ContactPlane, Wall
 from ddarm_idic.core.decomposition import task_inertia
 from ddarm_idic.core.model import ModelError, load_arm_model
 from ddarm_idic.core.objectives import OBJECTIVES
-from ddarm_idic.core.scenario import ScenarioConfig, panda_scenario, run_scenario, task_reference
+from ddarm_idic.core.scenario import ScenarioConfig, panda_scenario, run_scenario
 from ddarm_idic.core.terms import robot_terms
 
 ARMS = ("ddarm2", "panda")

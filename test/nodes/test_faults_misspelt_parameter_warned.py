@@ -30,7 +30,7 @@ def test_misspelt_names_are_reported(nodes, ros_env, tmp_path):
     params.write_text("\n".join(lines) + "\n")
     procs = {
         node: nodes.start(node, params_file=params,
-                          *([f"-p", f"output:={tmp_path / 'bag'}"] if node == "recorder" else []))
+                          *(["-p", f"output:={tmp_path / 'bag'}"] if node == "recorder" else []))
         for node in MISSPELT
     }
     for node, name in MISSPELT.items():

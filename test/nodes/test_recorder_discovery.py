@@ -24,7 +24,8 @@ def test_best_effort_and_unknown_topics_are_recorded(nodes, ros_env, tmp_path):
         env=ros_env, stdout=subprocess.DEVNULL, start_new_session=True)
     try:
         def recorded(topic):
-            lines = [l for l in nodes.log_text(rec).splitlines() if l.strip().startswith(topic + ":")]
+            lines = [line for line in nodes.log_text(rec).splitlines()
+                     if line.strip().startswith(topic + ":")]
             return lines and int(lines[-1].split("received ")[1].split(",")[0]) > 20
         assert wait_until(lambda: recorded("/joint_states") and recorded("/custom/manipulability"), 60), \
             nodes.log_text(rec)

@@ -40,6 +40,6 @@ def test_closed_form_spot_value_stretched_arm():
     """Sanity of the formula itself: stretched out, H11 is the inertia of three rods about the base."""
     # rods end to end about the base: sum_k (m_k l_k^2 / 12 + m_k d_k^2), d_k = distance of centre
     d = (0.20, 0.55, 0.80)
-    expected = sum(m * l**2 / 12 + m * dk**2 for m, l, dk in zip(M, L, d))
+    expected = sum(m * lk**2 / 12 + m * dk**2 for m, lk, dk in zip(M, L, d))
     assert closed_form_mass_matrix(np.zeros(3))[0, 0] == pytest.approx(expected, rel=1e-12)
     assert mass_matrix(ARM, np.zeros(3))[0, 0] == pytest.approx(expected, rel=1e-9)

@@ -17,7 +17,6 @@ from ddarm_idic.core.decomposition import (
     extended_jacobian,
     extended_jacobian_inverse,
     null_space_force,
-    weighted_pseudoinverse,
 )
 from ddarm_idic.core.kinematics import LWA, jacobian
 from ddarm_idic.core.task import task_error
