@@ -26,7 +26,8 @@ METRICS = {
     "contact_mean_force_N": "mean force in contact (N)",
     "contact_peak_force_N": "peak force (N)",
     "null_velocity_error_contact_median": "null velocity error in contact, median (√J)",
-    "null_velocity_error_impact_max": f"null velocity error {IMPACT_WINDOW_S:g} s after impact, max (√J)",
+    "null_velocity_error_impact_max":
+        f"null velocity error {IMPACT_WINDOW_S:g} s after impact, max (√J)",
     "peak_torque_Nm": "peak torque (N m)",
     "manipulability_min": "min m(q)",
 }
@@ -66,7 +67,8 @@ class ComparisonRun:
 
 
 def comparison_metrics(run: ComparisonRun) -> dict:
-    """One controller's row of comparison.json (module docstring; None where there is no contact)."""
+    """One controller's row of comparison.json (module docstring; None where there is no
+    contact)."""
     contact = run.contact_interval
     row = {key: None for key in METRICS}
     row["contact_peak_force_N"] = float(run.force.max()) if run.force.size else None

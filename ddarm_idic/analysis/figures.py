@@ -90,19 +90,22 @@ def draw_panel(ax, key, sig):
             sub = f"_{{N{j + 1}}}" if r > 1 else "_N"
             subd = f"_{{N{j + 1}d}}" if r > 1 else "_{Nd}"
             ax.plot(t, sig.dx_N[:, j], color=COLORS[j], lw=1.4, label=f"$\\dot x{sub}$")
-            ax.plot(t, sig.dx_Nd[:, j], color=COLORS[j + 1], lw=1.0, ls="--", label=f"$\\dot x{subd}$")
+            ax.plot(t, sig.dx_Nd[:, j], color=COLORS[j + 1], lw=1.0, ls="--",
+                    label=f"$\\dot x{subd}$")
         _finish(ax, "null velocity (rad/s)")
     elif key == "d":
         ax.plot(t, sig.manipulability, color=COLORS[0], lw=1.4, label="m(q)")
         _finish(ax, "m(q) = sqrt(det(J J$^T$))")
     elif key == "e":
         if sig.tau is None:
-            ax.text(0.5, 0.5, "no torques in the bag", ha="center", va="center", transform=ax.transAxes)
+            ax.text(0.5, 0.5, "no torques in the bag", ha="center", va="center",
+                    transform=ax.transAxes)
         else:
             step = "post" if sig.tau_source.startswith("/effort") else None
             for j, name in enumerate(sig.joint_names):
                 if step:
-                    ax.step(sig.tau_t, sig.tau[:, j], where=step, color=COLORS[j % 5], lw=1.2, label=name)
+                    ax.step(sig.tau_t, sig.tau[:, j], where=step, color=COLORS[j % 5], lw=1.2,
+                            label=name)
                 else:
                     ax.plot(sig.tau_t, sig.tau[:, j], color=COLORS[j % 5], lw=1.2, label=name)
         _finish(ax, "torque (N m)", legend=sig.tau is not None)
@@ -111,7 +114,8 @@ def draw_panel(ax, key, sig):
             tt, ff = _thin(sig.wrench_t, sig.normal_force)
             normal = getattr(sig, "normal", None)
             axis_aligned = normal is None or np.allclose(np.abs(normal), np.eye(3)[sig.normal_axis])
-            label = (f"$f_{AXIS_NAMES[sig.normal_axis]}$ (base)" if normal is None or (axis_aligned and normal[sig.normal_axis] > 0)
+            label = (f"$f_{AXIS_NAMES[sig.normal_axis]}$ (base)"
+                     if normal is None or (axis_aligned and normal[sig.normal_axis] > 0)
                      else "f along the contact normal")
             ax.plot(tt, ff, color=COLORS[3], lw=1.0, label=label)
             _finish(ax, "force (N)")
@@ -123,7 +127,8 @@ def draw_panel(ax, key, sig):
         ax.plot(t, sig.orientation_error * 1e3, color=COLORS[0], lw=1.2, label="|log(R$_d$ R$^T$)|")
         _finish(ax, "orientation error (mrad)")
     elif key == "h":
-        ax.semilogy(t, np.maximum(sig.error * 1e3, 1e-9), color=COLORS[1], lw=1.2, label="|p$_d$ - p|")
+        ax.semilogy(t, np.maximum(sig.error * 1e3, 1e-9), color=COLORS[1], lw=1.2,
+                    label="|p$_d$ - p|")
         _finish(ax, "position error (mm)")
     ax.set_xlim(min(t[0], sig.wrench_t[0] if sig.wrench_t.size else t[0]), t[-1])
 
@@ -276,8 +281,8 @@ def write_comparison_figure(runs, path: Path, title: str = "") -> Path:
         label = names[j] if j < len(names) else str(j + 1)
         clipped = limit is not None and any(
             run.tau.shape[1] > j and np.abs(run.tau[:, j]).max() > limit for run in runs)
-        ax.set_title(f"({'fghijklmnop'[j % 11]}) torque {label}" + (" (clipped)" if clipped else ""),
-                     loc="left")
+        ax.set_title(f"({'fghijklmnop'[j % 11]}) torque {label}"
+                     + (" (clipped)" if clipped else ""), loc="left")
         if limit is not None:
             ax.set_ylim(-limit, limit)
     torque_axes[0].set_ylabel("N m")

@@ -41,7 +41,11 @@ from ddarm_idic.core.decomposition import (
     null_space_jacobian,
     task_inertia,
 )
-from ddarm_idic.core.kinematics import force_in_task_axes, frame_rotation, jacobian_partial_derivatives
+from ddarm_idic.core.kinematics import (
+    force_in_task_axes,
+    frame_rotation,
+    jacobian_partial_derivatives,
+)
 from ddarm_idic.core.laws import null_velocity_error_h
 from ddarm_idic.core.objectives.manipulability import manipulability, manipulability_gradient_from
 from ddarm_idic.core.null_reference import null_velocity_reference_from
@@ -116,9 +120,11 @@ class ReferenceSampler:
             x, v, a = (np.array([o[k] for o in out]).reshape(len(s), -1) for k in range(3))
         else:
             # linear interpolation; before the first / after the last point: hold it, at rest
-            x = np.column_stack([np.interp(s, self.times, self._p[:, j]) for j in range(self._p.shape[1])]
+            x = np.column_stack([np.interp(s, self.times, self._p[:, j])
+                                 for j in range(self._p.shape[1])]
                                 ) if self._p.shape[1] else np.zeros((len(s), 0))
-            v = np.column_stack([np.interp(s, self.times, self._v[:, j]) for j in range(self._v.shape[1])]
+            v = np.column_stack([np.interp(s, self.times, self._v[:, j])
+                                 for j in range(self._v.shape[1])]
                                 ) if self._v.shape[1] else np.zeros((len(s), 0))
             outside = (s < self.times[0]) | (s >= self.times[-1])
             v[outside] = 0.0
@@ -146,9 +152,11 @@ def _rotation_sampler(ref: Reference) -> SampledRotation:
     if np.any(np.abs(norms - 1.0) > 1e-6):
         raise AnalysisError(f"{REFERENCE}: the task has orientation rows but the rotations are not "
                             "unit quaternions")
-    R = np.array([np.asarray(pin.Quaternion(w, x, y, z).toRotationMatrix()) for x, y, z, w in quaternions])
+    R = np.array([np.asarray(pin.Quaternion(w, x, y, z).toRotationMatrix())
+                  for x, y, z, w in quaternions])
     w = ref.angular_velocities if ref.angular_velocities is not None else np.zeros((len(R), 3))
-    dw = ref.angular_accelerations if ref.angular_accelerations is not None else np.zeros((len(R), 3))
+    dw = (ref.angular_accelerations if ref.angular_accelerations is not None
+          else np.zeros((len(R), 3)))
     try:
         return SampledRotation(ref.times, R, np.nan_to_num(w), np.nan_to_num(dw))
     except ReferenceError as exc:
@@ -163,13 +171,15 @@ def contact_normal(normal_axis) -> np.ndarray:
         sign = -1.0 if name.startswith("-") else 1.0
         name = name.lstrip("+-")
         if name not in AXIS_INDEX:
-            raise AnalysisError(f"normal axis must be x, y, z (or -x, -y, -z) or 3 numbers, got '{normal_axis}'")
+            raise AnalysisError("normal axis must be x, y, z (or -x, -y, -z) or 3 numbers, "
+                                f"got '{normal_axis}'")
         normal = np.zeros(3)
         normal[AXIS_INDEX[name]] = sign
         return normal
     normal = np.asarray(normal_axis, dtype=float)
     if normal.shape != (3,) or not np.all(np.isfinite(normal)) or not np.linalg.norm(normal) > 0.0:
-        raise AnalysisError(f"the contact normal must be 3 finite numbers, not all 0, got {normal_axis}")
+        raise AnalysisError("the contact normal must be 3 finite numbers, not all 0, "
+                            f"got {normal_axis}")
     return normal / np.linalg.norm(normal)
 
 
@@ -265,7 +275,8 @@ def recompute(run: RunData, arm: ArmModel, kappa: float = 100.0, weighting: str 
         q, dq = run.q[i], run.dq[i]
         terms = robot_terms(arm, q, dq)
         W = terms.H if weighting == "inertia" else identity
-        V = null_space_basis(terms.J, V) if basis == "euclidean" else null_space_basis(terms.J, V, W)
+        V = (null_space_basis(terms.J, V) if basis == "euclidean"
+             else null_space_basis(terms.J, V, W))
         dx_N[i] = null_space_jacobian(V, W) @ dq
         if objective == "manipulability":
             grad_m = manipulability_gradient_from(terms.J, jacobian_partial_derivatives(arm, q))
@@ -337,7 +348,8 @@ def recompute(run: RunData, arm: ArmModel, kappa: float = 100.0, weighting: str 
         t0_ns=int(t0), t=(run.t - t0) / NS, x=x, dx=dx, x_d=x_d, dx_d=dx_d, dx_N=dx_N, dx_Nd=dx_Nd,
         manipulability=manip, tau=tau, tau_t=tau_t, tau_source=source, f=f,
         wrench_t=(run.wrench_t - t0) / NS, wrench_base=wrench_base,
-        normal_axis=int(np.argmax(np.abs(normal))), task_axes=axes, joint_names=list(arm.joint_names),
+        normal_axis=int(np.argmax(np.abs(normal))), task_axes=axes,
+        joint_names=list(arm.joint_names),
         contact_start=contact_start, contact_end=contact_end,
         path_start=(first.start_ns - t0) / NS, path_end=(first.end_ns - t0) / NS,
         null_error_h=null_error_h, normal=normal, orientation_error=e_o, basis=basis,
@@ -370,7 +382,8 @@ def _stats(values: np.ndarray) -> dict | None:
 
 
 def metrics(sig: Signals, run: RunData, kappa: float, weighting: str, rate: float,
-            contact_threshold: float, arm: ArmModel | None = None, contact: dict | None = None) -> dict:
+            contact_threshold: float, arm: ArmModel | None = None,
+            contact: dict | None = None) -> dict:
     """metrics.json: tracking errors per contact phase, forces, null motion, m(q), torques, run.
 
     With ``arm`` and ``contact`` (``point``, ``stiffness`` of the contact plane, the gains
@@ -380,7 +393,8 @@ def metrics(sig: Signals, run: RunData, kappa: float, weighting: str, rate: floa
     inertia (J H^-1 J^T)^-1) at the analysed states in contact."""
     err = sig.error
     if sig.contact_start is None:
-        phases = {"before_contact": np.ones_like(err, bool), "during_contact": np.zeros_like(err, bool),
+        phases = {"before_contact": np.ones_like(err, bool),
+                  "during_contact": np.zeros_like(err, bool),
                   "after_contact": np.zeros_like(err, bool)}
     else:
         phases = {"before_contact": sig.t < sig.contact_start,
@@ -483,7 +497,8 @@ def predicted_contact_force(sig: Signals, arm: ArmModel, contact: dict) -> dict:
     K_nn, B_nn = float(normal_rows @ Kd @ normal_rows), float(normal_rows @ Bd @ normal_rows)
     point = np.asarray(contact["point"], dtype=float)[sig.position_axes]
     stiffness, alpha = float(contact["stiffness"]), float(contact["alpha"])
-    touching = np.flatnonzero((sig.t >= sig.contact_start) & (sig.t <= sig.contact_end) & np.isfinite(sig.f).all(axis=1))
+    touching = np.flatnonzero((sig.t >= sig.contact_start) & (sig.t <= sig.contact_end)
+                              & np.isfinite(sig.f).all(axis=1))
     if not touching.size:
         return {}
     n_p = normal_rows[:mp]
@@ -493,7 +508,8 @@ def predicted_contact_force(sig: Signals, arm: ArmModel, contact: dict) -> dict:
         Lambda_nn = float(normal_rows @ task_inertia(terms.J, terms.H) @ normal_rows)
         depth = float(n_p @ (sig.x_d[i] - point))
         v_n, a_n = float(n_p @ sig.dx_d[i, :mp]), float(n_p @ sig.ddx_d[i])
-        predicted[k] = max((K_nn * depth + B_nn * v_n + Lambda_nn * a_n) / (alpha + K_nn / stiffness), 0.0)
+        predicted[k] = max((K_nn * depth + B_nn * v_n + Lambda_nn * a_n)
+                           / (alpha + K_nn / stiffness), 0.0)
     measured = sig.f[touching][:, :mp] @ n_p
     settled = sig.t[touching] >= sig.contact_start + IMPACT_WINDOW_S
     deepest = int(np.argmax(sig.x_d[touching] @ n_p))
@@ -523,12 +539,15 @@ def controller_consistency(sig: Signals, run: RunData) -> dict | None:
         return None
     out = {"ticks_compared": int(close.sum())}
     e = sig.x_d - sig.x
-    out["task_error_max_diff_m"] = float(np.abs(err.values[close][:, sig.position_axes] - e[idx[close]]).max())
-    for topic, ours, key in ((NULL_VELOCITY, sig.dx_N, "null_velocity_max_diff"),
-                             (NULL_VELOCITY_REFERENCE, sig.dx_Nd, "null_velocity_reference_max_diff"),
-                             (MANIPULABILITY, sig.manipulability[:, None], "manipulability_max_diff")):
+    out["task_error_max_diff_m"] = float(
+        np.abs(err.values[close][:, sig.position_axes] - e[idx[close]]).max())
+    for topic, ours, key in (
+            (NULL_VELOCITY, sig.dx_N, "null_velocity_max_diff"),
+            (NULL_VELOCITY_REFERENCE, sig.dx_Nd, "null_velocity_reference_max_diff"),
+            (MANIPULABILITY, sig.manipulability[:, None], "manipulability_max_diff")):
         series = run.controller.get(topic)
-        if series is not None and len(series.t) == len(err.t) and series.values.shape[1] == ours.shape[1]:
+        if (series is not None and len(series.t) == len(err.t)
+                and series.values.shape[1] == ours.shape[1]):
             out[key] = float(np.abs(series.values[close] - ours[idx[close]]).max())
     return out
 
