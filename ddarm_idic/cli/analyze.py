@@ -55,35 +55,43 @@ DEFAULTS = {"kappa": 100.0, "ee_frame": "ee_link", "task_axes": "x,y", "normal_a
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="analyze", description=__doc__.splitlines()[0])
-    parser.add_argument("bag", type=Path, nargs="?", help="rosbag2 bag folder (or .mcap / .db3 file)")
+    parser.add_argument("bag", type=Path, nargs="?",
+                        help="rosbag2 bag folder (or .mcap / .db3 file)")
     parser.add_argument("--compare", type=Path, nargs="+", metavar="BAG",
                         help="compare these bags on one sheet (comparison.png/.json) instead")
     parser.add_argument("--labels", default=None,
                         help="comma-separated names of the --compare bags (default: folder names)")
-    parser.add_argument("--out", type=Path, required=True, help="folder for the figures and metrics.json")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="folder for the figures and metrics.json")
     parser.add_argument("--params-file", type=Path, default=None,
                         help="the nodes' parameter file: arm model, kappa, objective, null basis, "
                              "gains and contact from it (command-line options win)")
     parser.add_argument("--kappa", type=float, default=None,
-                        help="null-motion gain of x_Nd' = kappa Lambda_N^-1 V^T grad p (default 100)")
+                        help="null-motion gain of x_Nd' = kappa Lambda_N^-1 V^T grad p "
+                             "(default 100)")
     parser.add_argument("--objective", default=None, choices=OBJECTIVES,
                         help="secondary objective p of x_Nd' (default manipulability)")
     parser.add_argument("--basis", default=None, choices=BASES,
-                        help="null basis normalisation of x_N' (the controller's null_basis; default euclidean)")
+                        help="null basis normalisation of x_N' (the controller's null_basis; "
+                             "default euclidean)")
     parser.add_argument("--arm", default=None, choices=sorted(ARMS),
-                        help="a named arm instead of --urdf (panda: example-robot-data's, fingers locked)")
+                        help="a named arm instead of --urdf (panda: example-robot-data's, "
+                             "fingers locked)")
     parser.add_argument("--task", default=None, choices=sorted(NAMED_TASKS),
                         help="a named task instead of --task-axes (position: x,y,z; pose: x..rz)")
     parser.add_argument("--weighting", default="inertia", choices=WEIGHTINGS,
                         help="joint-space metric W of x_N' = J_N q' (inertia: IDIC, W = H)")
     parser.add_argument("--rate", type=float, default=1000.0,
-                        help="Hz of joint states analysed (decimated by header stamp; default 1000)")
-    parser.add_argument("--urdf", default=None, help="URDF of the arm (default: config/ddarm2.urdf)")
-    parser.add_argument("--ee-frame", default=None, help="end-effector frame of x = k(q) (default ee_link)")
+                        help="Hz of joint states analysed (decimated by header stamp; "
+                             "default 1000)")
+    parser.add_argument("--urdf", default=None,
+                        help="URDF of the arm (default: config/ddarm2.urdf)")
+    parser.add_argument("--ee-frame", default=None,
+                        help="end-effector frame of x = k(q) (default ee_link)")
     parser.add_argument("--task-axes", default=None, help="task coordinates, e.g. x,y (default)")
     parser.add_argument("--normal-axis", default=None, choices=["x", "y", "z", "-x", "-y", "-z"],
-                        help="base axis of the contact normal for panel (f) (default x, or the params "
-                             "file's contact normal)")
+                        help="base axis of the contact normal for panel (f) (default x, or the "
+                             "params file's contact normal)")
     parser.add_argument("--contact-threshold", type=float, default=1.0,
                         help="N of |f| above which the end-effector is in contact (default 1)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -126,7 +134,8 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"analyze: cannot create '{args.out}': {exc}", file=sys.stderr)
         return 2
-    from ddarm_idic.analysis.figures import write_figures  # matplotlib only when there is a figure to draw
+    # matplotlib only when there is a figure to draw
+    from ddarm_idic.analysis.figures import write_figures
 
     result = metrics(sig, run, args.kappa, args.weighting, args.rate, args.contact_threshold,
                      arm=arm, contact=contact)
@@ -163,13 +172,16 @@ def resolve(args):
                 normal = np.asarray(sim["wall_normal"], dtype=float)
                 point = np.asarray(sim["wall_point"], dtype=float)
             else:  # the paper's wall: x = wall_position along the first task axis (x)
-                normal, point = np.array([1.0, 0.0, 0.0]), np.array([sim.get("wall_position", 0.65), 0.0, 0.0])
+                normal, point = (np.array([1.0, 0.0, 0.0]),
+                                 np.array([sim.get("wall_position", 0.65), 0.0, 0.0]))
             if args.normal_axis is None:
                 args.normal_axis = normal.tolist()
-            contact = {"point": point.tolist(), "normal": (normal / np.linalg.norm(normal)).tolist(),
+            contact = {"point": point.tolist(),
+                       "normal": (normal / np.linalg.norm(normal)).tolist(),
                        "stiffness": float(sim.get("wall_stiffness", 200000.0)),
                        "alpha": float(ctl.get("alpha", 0.8)),
-                       "Kd": ctl.get("Kd", [900.0, 0.0, 0.0, 900.0]), "Bd": ctl.get("Bd", [60.0, 0.0, 0.0, 60.0])}
+                       "Kd": ctl.get("Kd", [900.0, 0.0, 0.0, 900.0]),
+                       "Bd": ctl.get("Bd", [60.0, 0.0, 0.0, 60.0])}
     for name, value in DEFAULTS.items():
         if getattr(args, name) is None:
             setattr(args, name, value)
@@ -188,7 +200,8 @@ def _arm(args):
         spec = ARMS[args.arm]
         urdf, locked = spec.urdf_path(), locked or list(spec.locked_joints)
     task = args.task if args.task is not None else [a.strip() for a in args.task_axes.split(",")]
-    return load_arm_model(urdf, ee_frame=args.ee_frame, task_axes=task, locked_joints=locked or None)
+    return load_arm_model(urdf, ee_frame=args.ee_frame, task_axes=task,
+                          locked_joints=locked or None)
 
 
 def compare_bags(args) -> int:
@@ -200,8 +213,8 @@ def compare_bags(args) -> int:
     if args.labels is not None:
         labels = [label.strip() for label in args.labels.split(",")]
         if len(labels) != len(args.compare) or not all(labels):
-            print(f"analyze: --labels needs {len(args.compare)} non-empty names, got '{args.labels}'",
-                  file=sys.stderr)
+            print(f"analyze: --labels needs {len(args.compare)} non-empty names, "
+                  f"got '{args.labels}'", file=sys.stderr)
             return 2
     if len(set(labels)) != len(labels):
         print(f"analyze: the compared runs need distinct names (got {labels}); use --labels",
@@ -232,7 +245,8 @@ def compare_bags(args) -> int:
 
 
 def _mm(stats):
-    return "n/a" if not stats else f"max {stats['max'] * 1e3:.4f} mm, rms {stats['rms'] * 1e3:.4f} mm"
+    return ("n/a" if not stats
+            else f"max {stats['max'] * 1e3:.4f} mm, rms {stats['rms'] * 1e3:.4f} mm")
 
 
 def print_summary(result: dict, out: Path, paths, seconds: float) -> None:
@@ -253,7 +267,8 @@ def print_summary(result: dict, out: Path, paths, seconds: float) -> None:
     if result.get("orientation_error_rad"):
         o = result["orientation_error_rad"]["before_contact"]
         if o:
-            print(f"  orientation error before contact: max {o['max'] * 1e3:.4f} mrad, rms {o['rms'] * 1e3:.4f} mrad")
+            print(f"  orientation error before contact: max {o['max'] * 1e3:.4f} mrad, "
+                  f"rms {o['rms'] * 1e3:.4f} mrad")
     if force.get("settled_mean_predicted_N") is not None:
         print(f"  contact force settled mean    : {force['settled_mean_at_states_N']:.2f} N "
               f"(K_d-predicted {force['settled_mean_predicted_N']:.2f} N)")
@@ -262,11 +277,12 @@ def print_summary(result: dict, out: Path, paths, seconds: float) -> None:
               f"(K_d-predicted {force['deepest_point_predicted_N']:.2f} N)")
     med = result.get("null_velocity_error_median") or {}
     if med.get("contact") is not None:
-        print(f"  null velocity error median    : free {med['free']:.3g}, contact {med['contact']:.3g}, "
-              f"impact max {med['impact_max']:.3g}")
+        print(f"  null velocity error median    : free {med['free']:.3g}, "
+              f"contact {med['contact']:.3g}, impact max {med['impact_max']:.3g}")
     nerr = result["null_velocity_error"]
     if nerr:
-        print(f"  null velocity error           : max {nerr['max']:.4g}, rms {nerr['rms']:.4g} rad/s")
+        print(f"  null velocity error           : max {nerr['max']:.4g}, "
+              f"rms {nerr['rms']:.4g} rad/s")
     lo, hi = result["manipulability_range"]
     print(f"  manipulability                : {lo:.4f} .. {hi:.4f}")
     if result["torque"]:

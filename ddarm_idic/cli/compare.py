@@ -119,7 +119,8 @@ def node_parameters(config: Path, law: str, target: Path) -> dict:
 
 
 def node_environment() -> dict:
-    """The environment of a node run: its own ROS domain, discovery on this host (module docstring)."""
+    """The environment of a node run: its own ROS domain, discovery on this host (module
+    docstring)."""
     env = dict(os.environ)
     if not env.get("ROS_DOMAIN_ID"):
         env["ROS_DOMAIN_ID"] = str(NODES_DOMAIN_ID)
@@ -244,7 +245,8 @@ def run_laws(laws, jobs: int = 2, duration: float = 6.0, runner: str = "core", *
 
 def _node_summary(run: ComparisonRun) -> str:
     extra = run.extra
-    error, peak = extra.get("nodes_max_free_motion_error_mm"), extra.get("nodes_peak_contact_force_N")
+    error, peak = (extra.get("nodes_max_free_motion_error_mm"),
+                   extra.get("nodes_peak_contact_force_N"))
     return ((f"max free-motion error {error:.4f} mm" if error is not None else "no task error")
             + (f", peak force {peak:.2f} N" if peak is not None else ", no contact")
             + f" (bringup's figures; {run.cpu_s:.1f} CPU-s)"
@@ -291,8 +293,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="--nodes: parameter file of the nodes (default: the package's "
                              "config/ddarm_idic.yaml); controller_law is set per run")
     parser.add_argument("--rate", type=float, default=1000.0,
-                        help="--nodes: Hz of the joint states analysed from each bag (default 1000, "
-                             "as analyze)")
+                        help="--nodes: Hz of the joint states analysed from each bag "
+                             "(default 1000, as analyze)")
     return parser
 
 

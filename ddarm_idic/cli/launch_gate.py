@@ -37,7 +37,8 @@ def build_parser():
     parser.add_argument("--topic", default=None,
                         help="topic to watch (default: the condition's topic of the contract)")
     parser.add_argument("--timeout", type=float, default=30.0,
-                        help="s to wait before letting the launch go on anyway (bringup's --match-timeout)")
+                        help="s to wait before letting the launch go on anyway "
+                             "(bringup's --match-timeout)")
     return parser
 
 
@@ -94,7 +95,8 @@ def main(argv=None) -> int:
     try:
         met = watcher(node, args.condition, topic)
         log.info(f"waiting for {args.condition} ({topic}, at most {args.timeout:g} s)")
-        if wait(met, args.timeout, lambda s: executor.spin_once(timeout_sec=s), lambda: bool(signals)):
+        if wait(met, args.timeout, lambda s: executor.spin_once(timeout_sec=s),
+                lambda: bool(signals)):
             log.info(f"{args.condition} seen on {topic}")
         else:
             log.warning(f"no {args.condition} on {topic} after {args.timeout:g} s; going on anyway")

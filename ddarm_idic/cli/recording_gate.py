@@ -31,7 +31,8 @@ def recorder_topics(params_file) -> list | None:
     if not isinstance(config, dict):
         return None
     topics = None
-    for key in sorted(config, key=lambda k: k.strip("/") != "**"):  # "/**" first, the node's own last
+    # "/**" first, the node's own last
+    for key in sorted(config, key=lambda k: k.strip("/") != "**"):
         name = key.strip("/")
         if name == "**" or name.split("/")[-1] == "recorder":
             value = ((config[key] or {}).get("ros__parameters") or {}).get("topics")

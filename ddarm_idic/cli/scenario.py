@@ -7,9 +7,9 @@ figure of the run to ``DIR/fig3_core.png``.
 
 Metrics besides the paper's (all over the controller ticks unless said otherwise):
 
-* ``n``, ``m``, ``r``; ``pre_contact_max_position_error_mm``, ``pre_contact_max_orientation_error_mrad``
-  (null for a task without orientation rows): max |x_d - x| and |log(R_d R^T)| before the
-  first contact (of any integration step);
+* ``n``, ``m``, ``r``; ``pre_contact_max_position_error_mm``,
+  ``pre_contact_max_orientation_error_mrad`` (null for a task without orientation rows):
+  max |x_d - x| and |log(R_d R^T)| before the first contact (of any integration step);
 * ``contact_mean_force_N``: mean |f| over the ticks in contact;
   ``contact_mean_force_predicted_N``: the mean over the same ticks of the K_d prediction
   f* = (K_nn delta_d + B_nn v_d,n + Lambda_nn a_d,n) / (alpha + K_nn / K_e), the normal row of
@@ -93,7 +93,8 @@ def predicted_contact_forces(arm, config, result, ticks) -> np.ndarray:
         terms = robot_terms(arm, result.q[k], result.dq[k])
         Lambda_nn = float(normal @ task_inertia(terms.J, terms.H) @ normal)
         depth, v_n, a_n = _reference_depth(arm, config, result.t[k])
-        f = (K_nn * depth + B_nn * v_n + Lambda_nn * a_n) / (gains.alpha + K_nn / config.wall.stiffness)
+        f = ((K_nn * depth + B_nn * v_n + Lambda_nn * a_n)
+             / (gains.alpha + K_nn / config.wall.stiffness))
         out[i] = max(f, 0.0)
     return out
 
@@ -111,7 +112,8 @@ def scenario_metrics(result, arm=None, config: ScenarioConfig | None = None) -> 
         if contact.any()
         else 0.0,
         "max_null_velocity_error": float(null_error.max()),
-        "manipulability_range": [float(result.manipulability.min()), float(result.manipulability.max())],
+        "manipulability_range": [float(result.manipulability.min()),
+                                 float(result.manipulability.max())],
         "peak_torque_Nm": np.abs(result.tau).max(axis=0).tolist(),
     }
     if arm is None or config is None:
@@ -131,8 +133,10 @@ def scenario_metrics(result, arm=None, config: ScenarioConfig | None = None) -> 
         if arm.has_orientation else None,
         "contact_mean_force_N": metrics["mean_contact_force_N"],
         "null_velocity_reference_peak": float(np.linalg.norm(result.dx_Nd, axis=1).max()),
-        "null_velocity_error_free_median": float(np.median(null_norm[free])) if free.any() else None,
-        "null_velocity_error_contact_median": float(np.median(null_norm[contact])) if contact.any() else None,
+        "null_velocity_error_free_median":
+            float(np.median(null_norm[free])) if free.any() else None,
+        "null_velocity_error_contact_median":
+            float(np.median(null_norm[contact])) if contact.any() else None,
         "null_velocity_error_impact_max": float(null_norm[impact].max()) if impact.any() else None,
     })
     if contact.any() and _contact_normal_in_task(arm, config.wall) is not None:
@@ -145,9 +149,11 @@ def scenario_metrics(result, arm=None, config: ScenarioConfig | None = None) -> 
         settled = result.t[ticks] >= first + IMPACT_WINDOW
         metrics.update({
             "contact_mean_force_predicted_N": float(predicted.mean()),
-            "contact_settled_mean_force_N": float(np.linalg.norm(result.f[ticks[settled]], axis=1).mean())
-            if settled.any() else None,
-            "contact_settled_mean_force_predicted_N": float(predicted[settled].mean()) if settled.any() else None,
+            "contact_settled_mean_force_N":
+                float(np.linalg.norm(result.f[ticks[settled]], axis=1).mean())
+                if settled.any() else None,
+            "contact_settled_mean_force_predicted_N":
+                float(predicted[settled].mean()) if settled.any() else None,
             "deepest_point_time_s": float(result.t[ticks[deepest]]),
             "deepest_point_force_N": float(np.linalg.norm(result.f[ticks[deepest]])),
             "deepest_point_force_predicted_N": float(predicted[deepest]),
@@ -173,7 +179,8 @@ def write_core_figure(result, arm, config, path: Path, title: str = "") -> Path:
         task_axes=arm.position_axes, dx_N=result.dx_N, dx_Nd=result.dx_Nd,
         manipulability=result.manipulability, tau=result.tau, tau_t=result.t,
         tau_source=T.COMMANDS.name, joint_names=list(arm.joint_names),
-        wrench_t=np.empty(0), contact_start=float(result.t_sim[contact[0]]) if contact.size else None,
+        wrench_t=np.empty(0),
+        contact_start=float(result.t_sim[contact[0]]) if contact.size else None,
         contact_end=float(result.t_sim[contact[-1]]) if contact.size else None,
     )
     rows = 4 if arm.has_orientation else 3
@@ -236,12 +243,14 @@ def build(args):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--arm", default="ddarm2", choices=ARMS,
-                        help="ddarm2: the paper's planar arm (default); panda: Franka Panda, 7 joints")
+                        help="ddarm2: the paper's planar arm (default); "
+                             "panda: Franka Panda, 7 joints")
     parser.add_argument("--task", default=None, choices=TASKS,
                         help="Panda task: pose (m = 6, default) or position (m = 3)")
     parser.add_argument("--objective", default=None, choices=OBJECTIVES,
                         help="secondary objective of the null motion (default manipulability)")
-    parser.add_argument("--urdf", default=None, help="URDF of the planar arm (default: config/ddarm2.urdf)")
+    parser.add_argument("--urdf", default=None,
+                        help="URDF of the planar arm (default: config/ddarm2.urdf)")
     parser.add_argument("--duration", type=float, default=6.0, help="simulated seconds")
     parser.add_argument(
         "--integrator", default="semi_implicit_euler", choices=["semi_implicit_euler", "rk4"]
@@ -265,11 +274,13 @@ def main(argv=None) -> int:
         metrics["null_velocity_error_contact_median_without_contact"] = float(
             np.median(np.linalg.norm(free.dx_N - free.dx_Nd, axis=1)[contact])
         )
-    name = "IDIC paper scenario" if args.arm == "ddarm2" else f"IDIC Panda scenario, {args.task or 'pose'} task"
+    name = ("IDIC paper scenario" if args.arm == "ddarm2"
+            else f"IDIC Panda scenario, {args.task or 'pose'} task")
     print(f"{name}, ROS-free core (n = {arm.n}, m = {arm.m}, r = {arm.r})")
     print(f"  max free-motion tracking error : {metrics['max_free_motion_error_m'] * 1e3:.4f} mm")
     if metrics["pre_contact_max_orientation_error_mrad"] is not None:
-        print(f"  max free-motion orientation err: {metrics['pre_contact_max_orientation_error_mrad']:.4f} mrad")
+        print("  max free-motion orientation err: "
+              f"{metrics['pre_contact_max_orientation_error_mrad']:.4f} mrad")
     print(f"  peak contact force             : {metrics['peak_contact_force_N']:.1f} N")
     print(f"  mean contact force in contact  : {metrics['mean_contact_force_N']:.1f} N"
           + (f" (K_d-predicted {metrics['contact_mean_force_predicted_N']:.1f} N)"
@@ -279,11 +290,14 @@ def main(argv=None) -> int:
               f"(predicted {metrics['deepest_point_force_predicted_N']:.2f} N, "
               f"static {metrics['deepest_point_force_static_N']:.2f} N)")
     if metrics["null_velocity_error_contact_median"] is not None:
-        print(f"  null velocity error, median    : {metrics['null_velocity_error_free_median']:.3g} free, "
+        print("  null velocity error, median    : "
+              f"{metrics['null_velocity_error_free_median']:.3g} free, "
               f"{metrics['null_velocity_error_contact_median']:.3g} in contact, "
-              f"max {metrics['null_velocity_error_impact_max']:.3g} in the {IMPACT_WINDOW} s after impact"
-              + (f"; {metrics['null_velocity_error_contact_median_without_contact']:.3g} over the same "
-                 "ticks without contact" if "null_velocity_error_contact_median_without_contact" in metrics else ""))
+              f"max {metrics['null_velocity_error_impact_max']:.3g} in the {IMPACT_WINDOW} s "
+              "after impact"
+              + (f"; {metrics['null_velocity_error_contact_median_without_contact']:.3g} "
+                 "over the same ticks without contact"
+                 if "null_velocity_error_contact_median_without_contact" in metrics else ""))
     if metrics.get("contact_settled_mean_force_N") is not None:
         print(f"  mean force after the impact    : {metrics['contact_settled_mean_force_N']:.2f} N "
               f"(K_d-predicted {metrics['contact_settled_mean_force_predicted_N']:.2f} N)")
