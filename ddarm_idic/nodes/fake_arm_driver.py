@@ -1,4 +1,5 @@
-"""`fake_arm_driver`: a stand-in for a ros2_control hardware loop, to try the controller as on a real arm.
+"""`fake_arm_driver`: a stand-in for a ros2_control hardware loop, to try the controller as on a
+real arm.
 
 What a ros2_control setup with joint_state_broadcaster, force_torque_sensor_broadcaster
 and a JointGroupEffortController does, on the package's arm model (Pinocchio forward
@@ -174,7 +175,8 @@ class FakeArmDriver(Node):
                 next_cycle = now + period
 
     def summary(self) -> str:
-        return (f"summary cycles={self.cycles} late_cycles={self.late_cycles} max_late_s={self.max_late:.6f} "
+        return (f"summary cycles={self.cycles} late_cycles={self.late_cycles} "
+                f"max_late_s={self.max_late:.6f} "
                 f"commands={self.commands} rejected_commands={self.rejected} "
                 f"peak_contact_force_N={self.peak_force:.6g}")
 

@@ -8,8 +8,9 @@ A load generator for the recorder (its tests and throughput measurements): it pu
 the start (TRANSIENT_LOCAL).  Values are a known function of k (:func:`joint_values`,
 :func:`wrench_values`), so a reader can check every payload.  It waits until each
 publisher is matched (``--wait-subscribers``) and prints one JSON line with the counts
-and its publishing rate, after every reliable subscriber acknowledged every message.  ``--steps 0`` publishes until SIGINT/SIGTERM.  ROS arguments
-(``--ros-args -r from:=to``) remap the topics.
+and its publishing rate, after every reliable subscriber acknowledged every message.
+``--steps 0`` publishes until SIGINT/SIGTERM.  ROS arguments (``--ros-args -r from:=to``)
+remap the topics.
 """
 
 from __future__ import annotations
@@ -146,7 +147,8 @@ def main(argv=None) -> int:
     # Stay until every reliable subscriber acknowledged everything: an exiting writer takes
     # its unacknowledged samples (a burst a starved reader has not received yet) with it.
     acked = all(p.wait_for_all_acked(Duration(seconds=30.0))
-                for p in (pub_w, pub_js, pub_cmd, pub_m, pub_e, pub_ref) + ((pub_clock,) if pub_clock else ()))
+                for p in (pub_w, pub_js, pub_cmd, pub_m, pub_e, pub_ref)
+                + ((pub_clock,) if pub_clock else ()))
     print(json.dumps({"counts": counts, "steps": k, "seconds": elapsed, "acked": acked,
                       "rate": 2 * k / elapsed if elapsed > 0 else 0.0}), flush=True)
     node.destroy_node()

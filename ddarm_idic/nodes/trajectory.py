@@ -87,7 +87,8 @@ def trajectory_message(path, sample_rate: float, start_ns: int, frame_id: str, o
             rot.x, rot.y, rot.z, rot.w = (float(quaternion.x), float(quaternion.y),
                                           float(quaternion.z), float(quaternion.w))
             velocity.angular.x, velocity.angular.y, velocity.angular.z = (float(v) for v in w)
-            acceleration.angular.x, acceleration.angular.y, acceleration.angular.z = (float(v) for v in dw)
+            acceleration.angular.x, acceleration.angular.y, acceleration.angular.z = (
+                float(v) for v in dw)
         point = MultiDOFJointTrajectoryPoint()
         point.transforms = [transform]
         point.velocities = [velocity]
@@ -186,9 +187,11 @@ class TrajectoryNode(Node):
                 f"({', '.join(f'{v:.4f}' for v in x0)}) m, start time {self.start_ns * 1e-9:.6f} s"
             )
             return
-        plane = (f", normal {np.round(self.path._n, 6).tolist()}" if isinstance(self.path, SpatialCircle) else "")
+        plane = (f", normal {np.round(self.path._n, 6).tolist()}"
+                 if isinstance(self.path, SpatialCircle) else "")
         turn = ("" if self.orientation is None else
-                ", orientation fixed" if self.orientation.end_orientation is None else ", orientation slerped")
+                ", orientation fixed" if self.orientation.end_orientation is None
+                else ", orientation slerped")
         self.get_logger().info(
             f"published {len(msg.points)} points: circle c = {list(self.path.center)} m{plane}, "
             f"R = {self.path.radius:g} m, T = {self.path.duration:g} s{turn}, from "

@@ -20,7 +20,8 @@ SWITCH_VARIABLE = "DDARM_IDIC_DISCOVERY_PROFILE"
 
 
 def profile_path() -> Path:
-    from ddarm_idic.core.model import package_share_directory  # not at import: the launch file imports this
+    # not at import: the launch file imports this
+    from ddarm_idic.core.model import package_share_directory
 
     return package_share_directory() / "config" / "fastdds_discovery.xml"
 

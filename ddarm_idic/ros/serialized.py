@@ -14,7 +14,8 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
-CDR_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time in little-endian CDR: int32 sec, uint32 nanosec
+# builtin_interfaces/Time in little-endian CDR: int32 sec, uint32 nanosec
+CDR_STAMP = struct.Struct("<iI")
 _MARK_SEC, _MARK_NANOSEC = 0x13579BDF, 0x2468ACE0  # marker stamp (nanosec < 1e9)
 
 
@@ -44,14 +45,17 @@ class SerializedTemplate:
         if buffer[:2] != b"\x00\x01":  # encapsulation CDR_LE: the markers are little endian
             raise RuntimeError(f"unexpected CDR encapsulation {bytes(buffer[:4])!r}")
         self.stamp_offset = (None if header is None
-                             else self._find(buffer, CDR_STAMP.pack(_MARK_SEC, _MARK_NANOSEC), "stamp"))
+                             else self._find(buffer, CDR_STAMP.pack(_MARK_SEC, _MARK_NANOSEC),
+                                             "stamp"))
         self.fields = []
         index = 0
         for length in lengths:
             offset = self._find(buffer, struct.pack("<d", _marker(index)), f"value {index}")
             for k in range(1, length):  # a field's values are consecutive float64s
-                if self._find(buffer, struct.pack("<d", _marker(index + k)), f"value {index + k}") != offset + 8 * k:
-                    raise RuntimeError(f"field {len(self.fields)} of {type(msg).__name__} is not contiguous")
+                if (self._find(buffer, struct.pack("<d", _marker(index + k)), f"value {index + k}")
+                        != offset + 8 * k):
+                    raise RuntimeError(f"field {len(self.fields)} of {type(msg).__name__} "
+                                       "is not contiguous")
             view = np.ndarray((length,), dtype="<f8", buffer=buffer, offset=offset)
             view[:] = 0.0
             self.fields.append(view)
