@@ -9,7 +9,7 @@ velocity omega_i and its rate alpha_i (``docs/nodes.md``).  Between two points t
 (base-frame increments, so omega_d = J_l(phi) phi' with J_l the left Jacobian of SO(3)).
 The quintic matches the angular velocity and acceleration at both ends:
 
-    phi'(t_i) = omega_i,  phi''(t_i) = alpha_i                       (J_l(0) = I, (d/dt J_l) phi' = 0 there)
+    phi'(t_i) = omega_i,  phi''(t_i) = alpha_i        (J_l(0) = I, (d/dt J_l) phi' = 0 there)
     phi'(t_i+1) = J_l(phi_1)^-1 omega_i+1,
     phi''(t_i+1) = J_l(phi_1)^-1 (alpha_i+1 - (d/dt J_l) phi'(t_i+1))
 
@@ -76,7 +76,8 @@ def check_rotation(R, what: str) -> np.ndarray:
     R = np.asarray(R, dtype=float)
     if R.shape != (3, 3) or not np.all(np.isfinite(R)):
         raise ReferenceError(f"{what} is not a finite 3 x 3 rotation")
-    if np.abs(R.T @ R - np.eye(3)).max() > ROTATION_TOLERANCE or abs(np.linalg.det(R) - 1.0) > ROTATION_TOLERANCE:
+    if (np.abs(R.T @ R - np.eye(3)).max() > ROTATION_TOLERANCE
+            or abs(np.linalg.det(R) - 1.0) > ROTATION_TOLERANCE):
         raise ReferenceError(f"{what} is not a rotation (R^T R = I, det R = 1)")
     return R
 
@@ -91,7 +92,8 @@ class SampledRotation:
 
     def __init__(self, times, rotations, angular_velocities, angular_accelerations):
         # the times and rates are validated by SampledReference (the same rules)
-        self._check = SampledReference(times, angular_velocities, angular_velocities, angular_accelerations)
+        self._check = SampledReference(times, angular_velocities, angular_velocities,
+                                       angular_accelerations)
         t = self._check.times
         w = self._check.velocities
         al = self._check.accelerations
@@ -106,11 +108,13 @@ class SampledRotation:
         self._times_list = t.tolist()
         K = t.size
         if K > 1:
-            phi1 = np.array([np.asarray(pin.log3(R[i + 1] @ R[i].T), dtype=float) for i in range(K - 1)])
+            phi1 = np.array([np.asarray(pin.log3(R[i + 1] @ R[i].T), dtype=float)
+                             for i in range(K - 1)])
             rates = [rotation_vector_rates(phi1[i], w[i + 1], al[i + 1]) for i in range(K - 1)]
             v1 = np.array([r[0] for r in rates])
             a1 = np.array([r[1] for r in rates])
-            self._c = quintic_coefficients(np.diff(t), (np.zeros((K - 1, 3)), w[:-1], al[:-1]), (phi1, v1, a1))
+            self._c = quintic_coefficients(np.diff(t), (np.zeros((K - 1, 3)), w[:-1], al[:-1]),
+                                           (phi1, v1, a1))
         self._zero = np.zeros(3)
 
     @property

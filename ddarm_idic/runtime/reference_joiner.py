@@ -128,12 +128,14 @@ def plan_join(t0_ns, start, end_at, max_speed, max_acceleration):
     one that fails and the first that meets the limits (about 30 joins evaluated in all)."""
     coarse = JOIN_MIN_S * COARSE_RATIO ** np.arange(
         int(math.ceil(math.log(JOIN_MAX_S / JOIN_MIN_S) / math.log(COARSE_RATIO))) + 1)
-    ends, peak_v, peak_a, ok, violation = _candidates(coarse, start, end_at, max_speed, max_acceleration)
+    ends, peak_v, peak_a, ok, violation = _candidates(coarse, start, end_at, max_speed,
+                                                      max_acceleration)
     if ok.any():
         k = int(np.flatnonzero(ok)[0])
         if k > 0:
             fine = np.linspace(coarse[k - 1], coarse[k], FINE_STEPS + 2)[1:-1]
-            f_ends, f_v, f_a, f_ok, _ = _candidates(fine, start, end_at, max_speed, max_acceleration)
+            f_ends, f_v, f_a, f_ok, _ = _candidates(fine, start, end_at, max_speed,
+                                                    max_acceleration)
             if f_ok.any():
                 j = int(np.flatnonzero(f_ok)[0])
                 join = QuinticJoin(t0_ns, float(fine[j]), start, f_ends[j])

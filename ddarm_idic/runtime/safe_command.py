@@ -36,7 +36,8 @@ class SafeCommand:
         self._data = arm.model.createData()
         self.set_kind(kind)
         self.damping = np.zeros(arm.n) if damping is None else np.asarray(damping, dtype=float)
-        self.torque_limits = arm.effort_limits if torque_limits is None else np.asarray(torque_limits)
+        self.torque_limits = (arm.effort_limits if torque_limits is None
+                              else np.asarray(torque_limits))
         self._base = None  # (q, q') the prediction started from
         self._q = self._dq = None
         self._t = 0.0

@@ -25,7 +25,8 @@ WINDOW = 100_000
 
 def _figures(values, unit_scale):
     arr = np.asarray(values, dtype=float) * unit_scale
-    return f"{np.median(arr):.3f} ms median, {np.percentile(arr, 99):.3f} ms p99, {arr.max():.3f} ms max"
+    return (f"{np.median(arr):.3f} ms median, {np.percentile(arr, 99):.3f} ms p99, "
+            f"{arr.max():.3f} ms max")
 
 
 class TickStatistics:

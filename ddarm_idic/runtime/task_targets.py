@@ -147,7 +147,8 @@ class TaskTargets:
         if not self.orientation:
             return TaskReference(*joiner.target_at(t_ns))
         if (joiner.join is None or t_ns >= joiner.join.end_ns) and joiner.reference is not None:
-            return self._task_reference(*self.reference.sample_pose((t_ns - joiner.start_ns) * 1e-9))
+            return self._task_reference(
+                *self.reference.sample_pose((t_ns - joiner.start_ns) * 1e-9))
         return self._from_coordinates(*joiner.target_at(t_ns))
 
     def error_at(self, t_ns: int, q) -> np.ndarray:

@@ -30,7 +30,8 @@ STILL_STALE = "still_stale"
 
 
 def stale_timeout_s(period_ns, stale_periods: int, floor_s: float) -> float:
-    """max(stale_periods * period, floor) in seconds (the floor alone while the period is unknown)."""
+    """max(stale_periods * period, floor) in seconds (the floor alone while the period is
+    unknown)."""
     if not period_ns:
         return float(floor_s)
     return max(stale_periods * period_ns * 1e-9, float(floor_s))

@@ -63,7 +63,8 @@ class WrenchIntake:
         self.bias = np.array(values)
 
     def force(self, frame_id: str, force, torque, stamp: int, q, tick_time: int):
-        """(f, None) for a valid, fresh reading; else (fallback f, Rejection saying what was used)."""
+        """(f, None) for a valid, fresh reading; else (fallback f, Rejection saying what was
+        used)."""
         values = (*force, *torque)
         fid = self._frame_ids.get(frame_id)
         if fid is None:
