@@ -63,7 +63,8 @@ def time_repetitions(controller, states, repetitions):
         cpu.append((time.process_time() - cpu_start) / len(states) * 1e6)
         medians.append(np.median(durations))
         p99s.append(np.percentile(durations, 99))
-    return {"tick_median_us": summary(medians), "tick_p99_us": summary(p99s), "tick_cpu_us": summary(cpu)}
+    return {"tick_median_us": summary(medians), "tick_p99_us": summary(p99s),
+            "tick_cpu_us": summary(cpu)}
 
 
 def time_ticks(controller, states):
@@ -102,7 +103,8 @@ def main(argv=None):
     }
     for task in ("pose", "position"):
         panda, config, panda_ticks = panda_states(task)
-        controller = IdicController(panda, config.gains, basis=config.basis, objective=config.objective)
+        controller = IdicController(panda, config.gains, basis=config.basis,
+                                    objective=config.objective)
         payload[f"panda_{task}"] = {
             "n": panda.n, "m": panda.m, "r": panda.r, "basis": config.basis,
             "ticks_per_repetition": len(panda_ticks),
@@ -113,14 +115,17 @@ def main(argv=None):
     print(
         f"controller tick ({'numba' if JIT_ENABLED else 'numpy, no JIT'}): "
         f"median {payload['tick_median_us']['median']:.1f} us, "
-        f"p99 {payload['tick_p99_us']['median']:.1f} us, cpu {payload['tick_cpu_us']['median']:.1f} us/tick "
+        f"p99 {payload['tick_p99_us']['median']:.1f} us, "
+        f"cpu {payload['tick_cpu_us']['median']:.1f} us/tick "
         f"(medians of {args.repetitions} runs) -> {path}"
     )
     for task in ("pose", "position"):
         entry = payload[f"panda_{task}"]
         print(
-            f"  Panda {task} (m = {entry['m']}, r = {entry['r']}): median {entry['tick_median_us']['median']:.1f} us, "
-            f"p99 {entry['tick_p99_us']['median']:.1f} us, cpu {entry['tick_cpu_us']['median']:.1f} us/tick"
+            f"  Panda {task} (m = {entry['m']}, r = {entry['r']}): "
+            f"median {entry['tick_median_us']['median']:.1f} us, "
+            f"p99 {entry['tick_p99_us']['median']:.1f} us, "
+            f"cpu {entry['tick_cpu_us']['median']:.1f} us/tick"
         )
     return payload
 

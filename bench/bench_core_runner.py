@@ -1,4 +1,5 @@
-"""Benchmark 4: the paper scenario with the ROS-free core runner (the floor for the node version)."""
+"""Benchmark 4: the paper scenario with the ROS-free core runner (the floor for the node version).
+"""
 
 from __future__ import annotations
 

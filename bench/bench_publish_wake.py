@@ -46,12 +46,14 @@ def measure(env: dict, sleep_s: float, subscriber: bool, publishes: int) -> dict
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
-    sub = subprocess.Popen([sys.executable, "-c", SUBSCRIBER], env=env, stderr=subprocess.DEVNULL) if subscriber else None
+    sub = subprocess.Popen([sys.executable, "-c", SUBSCRIBER], env=env,
+                           stderr=subprocess.DEVNULL) if subscriber else None
     context = rclpy.Context()
     rclpy.init(context=context)
     try:
         node = rclpy.create_node("wake_publisher", context=context)
-        pub = node.create_publisher(Vector3Stamped, "/bench_wake", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        pub = node.create_publisher(Vector3Stamped, "/bench_wake",
+                                    QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         deadline = time.monotonic() + 30
         while subscriber and pub.get_subscription_count() < 1 and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -83,7 +85,8 @@ def main(argv=None):
     cases = [measure(env, sleep_s, subscriber, args.publishes)
              for sleep_s, subscriber in ((0.004, False), (0.004, True), (0.0, True))]
     for case in cases:
-        print(f"  sleep {case['sleep_s'] * 1e3:g} ms between publishes, {'a' if case['subscriber'] else 'no'} "
+        print(f"  sleep {case['sleep_s'] * 1e3:g} ms between publishes, "
+              f"{'a' if case['subscriber'] else 'no'} "
               f"subscriber: {case['median_us']:.1f} us CPU per publish (median)")
     path = write_result("publish_wake", {"cases": cases})
     print(f"-> {path}")

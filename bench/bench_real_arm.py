@@ -58,7 +58,8 @@ def script(name: str) -> str:
 
 NS = 1_000_000_000
 WALL_X = 0.65  # m, the wall of both drivers (config files)
-LATENCY_RE = re.compile(r"state stamp to command published ([\d.]+) ms median, ([\d.]+) ms p99, ([\d.]+) ms max")
+LATENCY_RE = re.compile(r"state stamp to command published ([\d.]+) ms median, "
+                        r"([\d.]+) ms p99, ([\d.]+) ms max")
 TICK_RE = re.compile(r"(\d+) ticks from (\d+) JointState messages")
 RTF_RE = re.compile(r"real-time factor ([\d.]+)")
 
@@ -89,7 +90,8 @@ class Recorder:
         from ddarm_idic.contract import topics as T
         from ddarm_idic.ros import qos as Q
 
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE",
+                                                              "LOCALHOST")
         self._policy = None
         if fifo:  # the instrument keeps up too: its DDS threads inherit the policy from here
             self._policy = os.sched_getscheduler(0), os.sched_getparam(0)
@@ -132,7 +134,8 @@ class Recorder:
         from ddarm_idic.ros import parameters as P
         from ddarm_idic.nodes.trajectory import trajectory_message
 
-        msg = trajectory_message(CirclePath(), 250.0, 0, "base_link")  # built first: it takes a while
+        # built first: it takes a while
+        msg = trajectory_message(CirclePath(), 250.0, 0, "base_link")
         start_ns = time.time_ns() + int(round(offset_s * NS))
         P.set_stamp(msg.header.stamp, start_ns)
         self.reference_pub.publish(msg)
@@ -150,7 +153,8 @@ class Recorder:
 
 def _start(cmd, env, log_path):
     log = open(log_path, "w")
-    return subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    return subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
+                            start_new_session=True)
 
 
 def _stop(proc, timeout=10.0):
@@ -199,7 +203,8 @@ def run_once(env, workdir: Path, driver="fake", lead=3.0, late=None, after_conta
         wall_deadline = time.monotonic() + 4 * path.duration + 30.0
         while time.monotonic() < wall_deadline:
             if any(p.poll() is not None for p in procs):
-                raise RuntimeError("a node exited:\n" + (workdir / "controller.log").read_text()[-3000:])
+                raise RuntimeError("a node exited:\n"
+                                   + (workdir / "controller.log").read_text()[-3000:])
             newest = rec.errors[-1][0] if rec.errors else 0
             touching = next((t for t, f in list(rec.forces) if f > 0.0 and t >= start_ns), None)
             if after_contact is not None and touching is not None:
@@ -212,7 +217,8 @@ def run_once(env, workdir: Path, driver="fake", lead=3.0, late=None, after_conta
     finally:
         codes = [_stop(p) for p in reversed(procs)]
         rec.close()
-    logs = {name: (workdir / f"{name}.log").read_text(errors="replace") for name in ("driver", "controller")}
+    logs = {name: (workdir / f"{name}.log").read_text(errors="replace")
+            for name in ("driver", "controller")}
     import pickle
 
     with open(workdir / "recorded.pickle", "wb") as raw:  # for a closer look
@@ -246,7 +252,8 @@ def figures_from(rec, start_ns, path, late: bool, controller_log: str) -> dict:
     free = [e for t, e in errors if before(t) and t >= tracked_from]
     in_contact = [f for t, f in forces if f > 0.0]
     steps = [max(abs(a - b) for a, b in zip(c1, c0))
-             for (t0, c0), (t1, c1) in zip(commands, commands[1:]) if contact_ns is None or t1 < contact_ns]
+             for (t0, c0), (t1, c1) in zip(commands, commands[1:])
+             if contact_ns is None or t1 < contact_ns]
     out = {
         "ticks_recorded": len(errors),
         "first_contact_s": (contact_ns - start_ns) / NS if contact_ns else None,
@@ -259,7 +266,8 @@ def figures_from(rec, start_ns, path, late: bool, controller_log: str) -> dict:
         "reference_first_used_late_s": float(used.group(1)) if used else None,
     }
     m = LATENCY_RE.search(controller_log)
-    out["latency_ms"] = {"median": float(m.group(1)), "p99": float(m.group(2)), "max": float(m.group(3))} if m else None
+    out["latency_ms"] = {"median": float(m.group(1)), "p99": float(m.group(2)),
+                         "max": float(m.group(3))} if m else None
     m = TICK_RE.search(controller_log)
     out["controller_ticks"] = int(m.group(1)) if m else None
     if rec.states:
@@ -273,7 +281,8 @@ def figures_from(rec, start_ns, path, late: bool, controller_log: str) -> dict:
                 if end_effector_position(arm, q)[0] > WALL_X:
                     contact_ns = stamp
                     break
-        out["first_contact_from_driver_states_s"] = (contact_ns - start_ns) / NS if contact_ns else None
+        out["first_contact_from_driver_states_s"] = ((contact_ns - start_ns) / NS
+                                                     if contact_ns else None)
         for stamp, msg_names, pos, vel in rec.states:
             if contact_ns is not None and stamp >= contact_ns:
                 continue
@@ -284,7 +293,8 @@ def figures_from(rec, start_ns, path, late: bool, controller_log: str) -> dict:
                 x_d = path.sample((stamp - start_ns) / NS)[0]
                 independent.append(float(np.linalg.norm(x_d - end_effector_position(arm, q))))
         out["peak_speed_before_contact_m_s"] = max(speeds) if speeds else None
-        out["max_free_motion_error_from_driver_states_mm"] = max(independent) * 1e3 if independent else None
+        out["max_free_motion_error_from_driver_states_mm"] = (max(independent) * 1e3
+                                                              if independent else None)
         out["driver_states_recorded"] = len(rec.states)
     return out
 
@@ -313,9 +323,11 @@ def main(argv=None):
                         help="SCHED_FIFO priorities (chrt -f) of driver and controller; 0: normal")
     parser.add_argument("--workdir", type=Path, default=Path("/tmp/ddarm_idic_bench_real_arm"))
     parser.add_argument("--driver-arg", action="append", default=[], metavar="NAME:=VALUE",
-                        help="a parameter override for the driver (repeatable), e.g. integration_rate:=10000.0")
+                        help="a parameter override for the driver (repeatable), "
+                             "e.g. integration_rate:=10000.0")
     parser.add_argument("--controller-arg", action="append", default=[], metavar="NAME:=VALUE",
-                        help="a parameter override for the controller (repeatable), e.g. mode:=timer")
+                        help="a parameter override for the controller (repeatable), "
+                             "e.g. mode:=timer")
     parser.add_argument("--name", default=None, help="result file name (default from the options)")
     args = parser.parse_args(argv)
     env = bench_env(domain_offset=17)
@@ -323,16 +335,18 @@ def main(argv=None):
     for k in range(args.repetitions):
         driver_args = [a for arg in args.driver_arg for a in ("-p", arg)]
         controller_args = [a for arg in args.controller_arg for a in ("-p", arg)]
-        figures = run_once(env, args.workdir / f"run{k}", args.driver, args.lead, args.late, fifo=args.fifo,
-                           driver_args=driver_args, controller_args=controller_args)
+        figures = run_once(env, args.workdir / f"run{k}", args.driver, args.lead, args.late,
+                           fifo=args.fifo, driver_args=driver_args,
+                           controller_args=controller_args)
         runs.append(figures)
-        print(f"run {k}: " + ", ".join(f"{key}={value}" for key, value in figures.items()
-                                       if not isinstance(value, (list, dict)) or key == "latency_ms"),
-              flush=True)
+        print(f"run {k}: " + ", ".join(
+            f"{key}={value}" for key, value in figures.items()
+            if not isinstance(value, (list, dict)) or key == "latency_ms"), flush=True)
     keys = ("max_free_motion_error_mm", "max_free_motion_error_from_driver_states_mm",
             "p95_free_motion_error_mm", "mean_contact_force_N", "peak_speed_before_contact_m_s",
             "max_command_step_before_contact_Nm")
-    payload = {"driver": args.driver, "driver_args": args.driver_arg, "controller_args": args.controller_arg, "lead_s": args.lead, "late_s": args.late,
+    payload = {"driver": args.driver, "driver_args": args.driver_arg,
+               "controller_args": args.controller_arg, "lead_s": args.lead, "late_s": args.late,
                "fifo": args.fifo, "runs": runs,
                "lockstep_core": lockstep_reference()}
     for key in keys:

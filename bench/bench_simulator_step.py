@@ -52,7 +52,8 @@ def main(argv=None, system_result=None):
         payload["with_controller_and_recorder"] = system_result["simulator"]
     path = write_result("simulator_step", payload)
     print(
-        f"simulator, no subscriber: {payload['no_subscriber']['steps_per_s']['median']:.0f} steps/s "
+        "simulator, no subscriber: "
+        f"{payload['no_subscriber']['steps_per_s']['median']:.0f} steps/s "
         f"(median of {args.repetitions}) -> {path}"
     )
     return payload

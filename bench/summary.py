@@ -32,7 +32,9 @@ def rows(system: dict) -> list:
     """(figure, target, with recording, without recording) rows."""
     rec, norec = system.get("recording") or {}, system.get("no_recording") or {}
     targets = system["targets"]
-    out = [("real-time factor", f"≥ {targets['real_time_factor_recording']} / ≥ {targets['real_time_factor_no_recording']}",
+    out = [("real-time factor",
+            f"≥ {targets['real_time_factor_recording']} / "
+            f"≥ {targets['real_time_factor_no_recording']}",
             _cell(rec.get("real_time_factor")), _cell(norec.get("real_time_factor")))]
     for name in PROCESS_ORDER:
         target = targets["core_s_per_sim_s"].get(name)
@@ -42,7 +44,8 @@ def rows(system: dict) -> list:
     out.append(("start to first control tick (s)", f"≤ {targets['start_to_first_control_tick_s']}",
                 _cell(rec.get("start_to_first_control_tick_s"), "{:.1f}"),
                 _cell(norec.get("start_to_first_control_tick_s"), "{:.1f}")))
-    out.append(("load average (1 min) during the runs", "", _cell(rec.get("load_average_1min"), "{:.1f}"),
+    out.append(("load average (1 min) during the runs", "",
+                _cell(rec.get("load_average_1min"), "{:.1f}"),
                 _cell(norec.get("load_average_1min"), "{:.1f}")))
     return out
 
@@ -71,10 +74,11 @@ def markdown(system: dict) -> str:
     for key in ("recording", "no_recording"):
         agg = system.get(key) or {}
         if agg:
-            figures.append(f"{key.replace('_', ' ')}: max free-motion error "
-                           f"{max(v for v in agg['max_free_motion_error_m'] if v is not None) * 1e3:.4f} mm, "
-                           f"peak force {agg['peak_contact_force_N'][0]:.2f} N, midpoint "
-                           f"{agg['contact_force_at_path_midpoint_N'][0]:.2f} N")
+            figures.append(
+                f"{key.replace('_', ' ')}: max free-motion error "
+                f"{max(v for v in agg['max_free_motion_error_m'] if v is not None) * 1e3:.4f} mm, "
+                f"peak force {agg['peak_contact_force_N'][0]:.2f} N, midpoint "
+                f"{agg['contact_force_at_path_midpoint_N'][0]:.2f} N")
     text = [
         "# `make bench`: whole system",
         "",
@@ -86,7 +90,8 @@ def markdown(system: dict) -> str:
         "",
         table(system),
         "",
-        f"Machine: {m.get('cores')} cores, {m.get('cpu_model')}, Python {m.get('python')}, {m.get('date')}.",
+        f"Machine: {m.get('cores')} cores, {m.get('cpu_model')}, Python {m.get('python')}, "
+        f"{m.get('date')}.",
         "",
         "Scenario figures (must stay 0.0132 mm, 135.13 N, 51.63 N): " + "; ".join(figures) + ".",
     ]
