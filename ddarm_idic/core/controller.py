@@ -48,6 +48,9 @@ class ControlOutput:
     manipulability: float
     f: np.ndarray
     rotation: np.ndarray | None = None  # end-effector R (3 x 3) when the task has orientation rows
+    # with a singular threshold: sigma_min(J) and the damping lambda^2 (0 outside the band)
+    sigma_min: float | None = None
+    damping: float = 0.0
 
 
 class IdicController:
@@ -65,6 +68,15 @@ class IdicController:
     ``identity_weighting`` take any task, basis and objective; ``projected_osc`` and
     ``no_null_control`` tasks of position rows with the manipulability objective
     (:attr:`.laws.ControlLaw.position_manipulability_only`).
+
+    Robust options (docs/equations.md; all 0 = off, the paper's tick bit for bit), attributes
+    that may change between ticks: ``singular_threshold`` sigma_0 (damped Lambda and V' where
+    sigma_min(J) < sigma_0, on the compiled W = H terms); ``null_ramp_time`` (s): kappa ramped
+    in, C2, over that time from every tick that starts the null motion toward the objective
+    (the first, after :meth:`reset`, after ticks without the secondary task), counted in
+    ticks of ``control_period`` s; ``null_speed_limit`` (rad/s): the soft bound of |V x_Nd'|.
+    The last two shape the x_Nd' of the compiled terms (``idic``; the W = H comparison laws
+    report it), not ``projected_osc``'s or ``identity_weighting``'s own references.
     """
 
     def __init__(
@@ -76,6 +88,10 @@ class IdicController:
         law: str | None = None,
         basis: str = "euclidean",
         objective: str = "manipulability",
+        singular_threshold: float = 0.0,
+        null_ramp_time: float = 0.0,
+        null_speed_limit: float = 0.0,
+        control_period: float = 0.004,
     ):
         if weighting is not None and weighting not in WEIGHTINGS:
             raise ValueError(f"weighting must be one of {WEIGHTINGS}, got '{weighting}'")
@@ -113,6 +129,53 @@ class IdicController:
                         and objective == "manipulability"),
             no_force=np.zeros(arm.m),
         )
+        self._terms = self._setup.idic_terms
+        self.control_period = float(control_period)
+        self.singular_threshold = singular_threshold
+        self.null_speed_limit = null_speed_limit
+        self.null_ramp_time = null_ramp_time
+        self._null_ticks = 0  # ticks with the secondary task since it (re)started
+
+    @property
+    def singular_threshold(self) -> float:
+        """sigma_0 of the singular band (0: off)."""
+        return self._terms.singular_threshold
+
+    @singular_threshold.setter
+    def singular_threshold(self, value: float):
+        self._terms.singular_threshold = _non_negative("singular_threshold", value)
+
+    @property
+    def null_speed_limit(self) -> float:
+        """Soft limit of the null reference's joint speed |V x_Nd'| (rad/s; 0: off)."""
+        return self._terms.null_speed_limit
+
+    @null_speed_limit.setter
+    def null_speed_limit(self, value: float):
+        self._terms.null_speed_limit = _non_negative("null_speed_limit", value)
+
+    @property
+    def null_ramp_time(self) -> float:
+        """Time (s) over which kappa is ramped in when the null motion starts (0: off)."""
+        return self._null_ramp_time
+
+    @null_ramp_time.setter
+    def null_ramp_time(self, value: float):
+        self._null_ramp_time = _non_negative("null_ramp_time", value)
+        if self._null_ramp_time == 0.0:
+            self._terms.null_scale, self._terms.null_scale_rate = 1.0, 0.0
+
+    def _advance_null_ramp(self, secondary_task: bool):
+        """rho, rho' of this tick into the terms: rho = 10u^3 - 15u^4 + 6u^5, u = k dt / T."""
+        if not secondary_task:
+            self._null_ticks = 0
+            return
+        T = self._null_ramp_time
+        if T > 0.0:
+            u = min(self._null_ticks * self.control_period / T, 1.0)
+            self._terms.null_scale = u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+            self._terms.null_scale_rate = 30.0 * u * u * (1.0 - u) * (1.0 - u) / T
+        self._null_ticks += 1
 
     def _check_law_fits(self, law: str):
         """ValueError when ``law`` cannot run this controller's task or objective."""
@@ -149,8 +212,10 @@ class IdicController:
             self.law = WEIGHTING_LAW["identity"] if value == "identity" else self._inertia_law
 
     def reset(self):
-        """Forget the transported null basis (next tick starts from the default orientation)."""
+        """Forget the transported null basis (next tick starts from the default orientation) and
+        start kappa's ramp again."""
         self.previous_V = None
+        self._null_ticks = 0
 
     def compute(
         self,
@@ -175,6 +240,9 @@ class IdicController:
             R_d = NO_ROTATION
         if reference.force is not None:
             reference = self._with_checked_force(reference)
+        self._advance_null_ramp(secondary_task)
+        self._terms.singular_rate = self.gains.beta_N  # the lost directions damped like x_N
+        self._terms.singular_stiffness = self.gains.Kd  # and sprung with the task's stiffness
         tau, x, dx, e, de, dx_N, dx_Nd, V, m_value, rotation = self._tick(
             self._setup, q, dq, self.previous_V, f, reference, R_d, self.gains, secondary_task)
         self.previous_V = V
@@ -201,6 +269,9 @@ class IdicController:
 
     def _output(self, tau, x, dx, e, de, dx_N, dx_Nd, m_value, f, rotation=None) -> ControlOutput:
         limits = self.torque_limits
+        sigma_min, damping = None, 0.0
+        if self._terms.singular_threshold > 0.0:
+            sigma_min, damping = (float(v) for v in self._terms.diagnostics)
         return ControlOutput(
             tau=np.minimum(np.maximum(tau, -limits), limits),  # np.clip, at a third of its cost
             tau_unclipped=tau,
@@ -213,4 +284,13 @@ class IdicController:
             manipulability=m_value,
             f=f,
             rotation=rotation,
+            sigma_min=sigma_min,
+            damping=damping,
         )
+
+
+def _non_negative(name: str, value) -> float:
+    value = float(value)
+    if not (np.isfinite(value) and value >= 0.0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return value

@@ -44,6 +44,7 @@ import pinocchio as pin
 from .chain_derivatives import (
     manipulability_gradient,
     supports_chain_formula,
+    task_jacobian_partials,
     task_jacobian_rate,
 )
 from .decomposition import BASES, ExtendedTaskSpace, generalized_cross_product, null_space_basis
@@ -63,6 +64,7 @@ from .small_linalg import (
     orthonormal_polar,
     plus_transpose,
     spd_inverse,
+    symmetric_eigen,
     weighted_orthonormal_polar,
 )
 
@@ -105,9 +107,68 @@ def position_part(p, axes):
 
 
 @jit
+def smallest_singular_value(J):
+    """(sigma_min(J), u): sqrt of the smallest eigenvalue of J J^T (Jacobi rotations, m x m)
+    and its unit eigenvector u (the task direction J loses first)."""
+    w, U = symmetric_eigen(mat_mul(J, J.T))
+    k_min = 0
+    for k in range(1, w.shape[0]):
+        if w[k] < w[k_min]:
+            k_min = k
+    return math.sqrt(max(w[k_min], 0.0)), U[:, k_min].copy()
+
+
+@jit
+def singular_damping(sigma_min, threshold):
+    """lambda^2 = threshold^2 (1 - (sigma_min / threshold)^2)^2 inside the band sigma_min <
+    threshold, else 0: zero with zero slope at the band's edge, threshold^2 at sigma_min = 0."""
+    if not sigma_min < threshold:
+        return 0.0
+    ratio = sigma_min / threshold
+    return (threshold * (1.0 - ratio * ratio)) ** 2
+
+
+@jit
+def damped_pseudoinverse(J, damping):
+    """J^T (J J^T + lambda^2 I)^-1 (damped least squares), lambda^2 = ``damping``."""
+    JJt = mat_mul(J, J.T)
+    for k in range(JJt.shape[0]):
+        JJt[k, k] += damping
+    return mat_mul(J.T, spd_inverse(JJt))
+
+
+@jit
+def shaped_null_reference(Lambda_N_inv, V, dV, dLambda_N, g, dg, kappa, kappa_rate, speed_limit):
+    """(x_Nd', x_Nd'') = kappa u, kappa u' + kappa' u with u = Lambda_N^-1 V^T g (kappa ramped:
+    rate kappa'), then the joint speed s = |V x_Nd'| softly limited to ``speed_limit`` (0: off):
+    x_Nd' -> c x_Nd', c = psi(s) / s, psi(s) = s up to s_k = speed_limit / 2, then
+    s_k + (speed_limit - s_k) tanh((s - s_k) / (speed_limit - s_k)); x_Nd'' -> c x_Nd'' +
+    c' x_Nd' with the exact c' (docs/equations.md, "Start from wherever the arm is")."""
+    u = mat_vec(Lambda_N_inv, mat_t_vec(V, g))
+    du = mat_vec(Lambda_N_inv, mat_t_vec(dV, g) + mat_t_vec(V, dg) - mat_vec(dLambda_N, u))
+    dx_Nd = kappa * u
+    ddx_Nd = kappa * du + kappa_rate * u
+    if speed_limit > 0.0:
+        w = mat_vec(V, dx_Nd)
+        s = math.sqrt(np.sum(w * w))
+        knee = 0.5 * speed_limit
+        if s > knee:
+            span = speed_limit - knee
+            dw = mat_vec(dV, dx_Nd) + mat_vec(V, ddx_Nd)
+            ds = np.sum(w * dw) / s
+            th = math.tanh((s - knee) / span)
+            c = (knee + span * th) / s
+            dc = (1.0 - th * th - c) * ds / s
+            ddx_Nd = c * ddx_Nd + dc * dx_Nd
+            dx_Nd = c * dx_Nd
+    return dx_Nd, ddx_Nd
+
+
+@jit
 def idic_terms_arrays(
     M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa, q, basis, objective,
-    q_lower, q_upper,
+    q_lower, q_upper, singular_threshold, singular_rate, singular_stiffness, null_scale,
+    null_scale_rate, null_speed_limit, diagnostics,
 ):
     """The module docstring's lines, from Pinocchio's outputs.
 
@@ -118,6 +179,11 @@ def idic_terms_arrays(
     basis: 0 Euclidean-orthonormal V, 1 H-orthonormal V; objective: 0 manipulability,
     1 joint_centre, 2 joint_limits (limits q_lower, q_upper).  With ``secondary`` False,
     x_Nd' = x_Nd'' = 0; with step = 0 (arm at rest) the manipulability g' = 0.
+    Robust options (:attr:`IdicTerms.singular_threshold` ..., docs/equations.md), all off with
+    (0, 1, 0, 0): ``singular_threshold`` sigma_0 > 0: sigma_min(J) and the damping lambda^2 go
+    into ``diagnostics`` (2 floats) and inside the band the law's Lambda and the inverse in V'
+    are damped; ``null_scale``, ``null_scale_rate``: the ramp rho, rho' (1/s) of kappa;
+    ``null_speed_limit``: the soft limit of |V x_Nd'| (rad/s).
     Returns (x, J, H, n, Lambda, V, V', x', x_N', h, h_N, Lambda_N, m, x_Nd', x_Nd'') with x
     the position rows of the task.
     """
@@ -130,16 +196,56 @@ def idic_terms_arrays(
     # Lambda = (J H^-1 J^T)^-1 = (Y^T Y)^-1 with H = L L^T, L Y = J^T
     L = cholesky(H)
     Y = lower_solve(L, J.T)
-    Lambda = spd_inverse(mat_t_mul(Y, Y))
+    A = mat_t_mul(Y, Y)  # J H^-1 J^T
+    Lambda = spd_inverse(A)
     J_pinv, m_value = pseudoinverse_and_manipulability(J)
+    # near a singularity (sigma_min(J) < sigma_0): the law's Lambda and the inverse in V' damped;
+    # the projector onto N(J) stays exact (J V = 0)
+    Lambda_law = Lambda
+    damping = 0.0
+    band = 0.0  # w = (1 - (sigma_min / sigma_0)^2)^2 in the band (1 at sigma_min = 0), else 0
+    band_rate = 0.0
+    if singular_threshold > 0.0:
+        sigma_min, u_min = smallest_singular_value(J)
+        damping = singular_damping(sigma_min, singular_threshold)
+        diagnostics[0] = sigma_min
+        diagnostics[1] = damping
+        if damping > 0.0:
+            s0_2 = singular_threshold * singular_threshold
+            band = damping / s0_2
+            # w' = -4 (1 - r^2) r r', r r' = sigma sigma' / sigma_0^2 = u^T J' J^T u / sigma_0^2
+            rr = np.sum(u_min * mat_vec(dJ, mat_t_vec(J, u_min))) / s0_2
+            band_rate = -4.0 * (1.0 - sigma_min * sigma_min / s0_2) * rr
+            A_damped = A.copy()
+            mu = damping * H.shape[0] / np.trace(H)  # lambda^2 / h, h = tr(H) / n
+            for k in range(A.shape[0]):
+                A_damped[k, k] += mu
+            Lambda_law = spd_inverse(A_damped)
+            J_damped = damped_pseudoinverse(J, damping)
+            # Q = J^+ J - J_d^+ J = sum lambda^2 / (sigma_k^2 + lambda^2) v_k v_k^T: the joint
+            # directions the task is losing; damped at the null rate, -beta Q H Q q'
+            Q = mat_mul(J_pinv, J) - mat_mul(J_damped, J)
+            n_torque -= singular_rate * mat_vec(Q, mat_vec(H, mat_vec(Q, dq)))
+            # and a spring on sigma_min toward sigma_0, k (sigma_0 - sigma) grad sigma, k = u^T K u:
+            # d sigma / d q_i = u^T (dJ/dq_i) v, v = J^T u / sigma (J v = sigma u)
+            if sigma_min > 0.0:  # (0 only where the exact inverses fail first)
+                v_min = mat_t_vec(J, u_min) / sigma_min
+                partials = task_jacobian_partials(J6, axes)
+                k_band = np.sum(u_min * mat_vec(singular_stiffness, u_min))
+                push = k_band * (singular_threshold - sigma_min)
+                for i in range(H.shape[0]):
+                    n_torque[i] += push * np.sum(u_min * mat_vec(partials[i], v_min))
     if basis == 0:
         PV = V_ref - mat_mul(J_pinv, mat_mul(J, V_ref))
         V = orthonormal_polar(PV)  # PV (PV^T PV)^-1/2, the closest orthonormal basis of N(J)
-        dV = -mat_mul(J_pinv, mat_mul(dJ, V))
+        J_rate = J_pinv if damping == 0.0 else J_damped
+        dV = -mat_mul(J_rate, mat_mul(dJ, V))
     else:
         J_H_pinv = lower_t_solve(L, mat_mul(Y, Lambda))  # H^-1 J^T Lambda = L^-T Y Lambda
         PV = V_ref - mat_mul(J_H_pinv, mat_mul(J, V_ref))
         V = weighted_orthonormal_polar(PV, H)  # the H-closest H-orthonormal basis of N(J)
+        if damping > 0.0:
+            J_H_pinv = lower_t_solve(L, mat_mul(Y, Lambda_law))
         dV = -mat_mul(J_H_pinv, mat_mul(dJ, V)) - 0.5 * mat_mul(V, mat_t_mul(V, mat_mul(dH, V)))
     HV = mat_mul(H, V)
     Lambda_N = mat_t_mul(V, HV)
@@ -160,16 +266,26 @@ def idic_terms_arrays(
                 dg = np.zeros_like(g)
         else:
             _value, g, dg = joint_objective_terms(objective, q, dq, q_lower, q_upper)
-        dx_Nd = kappa * mat_vec(Lambda_N_inv, mat_t_vec(V, g))
-        ddx_Nd = kappa * mat_vec(
-            Lambda_N_inv, mat_t_vec(dV, g) + mat_t_vec(V, dg) - mat_vec(dLambda_N, dx_Nd / kappa)
-        )
+        # in the singular band the reference fades with (1 - w)^3 (gone at sigma_min = 0)
+        fade = (1.0 - band) ** 3
+        scale = null_scale * fade
+        scale_rate = null_scale_rate * fade - null_scale * 3.0 * (1.0 - band) ** 2 * band_rate
+        if kappa != 0.0 and scale == 1.0 and scale_rate == 0.0 and null_speed_limit == 0.0:
+            dx_Nd = kappa * mat_vec(Lambda_N_inv, mat_t_vec(V, g))
+            ddx_Nd = kappa * mat_vec(
+                Lambda_N_inv,
+                mat_t_vec(dV, g) + mat_t_vec(V, dg) - mat_vec(dLambda_N, dx_Nd / kappa),
+            )
+        else:  # kappa ramped or 0 (no division by it), or the speed limited
+            dx_Nd, ddx_Nd = shaped_null_reference(
+                Lambda_N_inv, V, dV, dLambda_N, g, dg, kappa * scale, kappa * scale_rate,
+                null_speed_limit)
     else:
         dx_Nd = np.zeros(V.shape[1])
         ddx_Nd = np.zeros(V.shape[1])
     return (
-        x, J, H, n_torque, Lambda, V, dV, mat_vec(J, dq), dx_N, mat_vec(dJ, dq), h_N, Lambda_N,
-        m_value, dx_Nd, ddx_Nd,
+        x, J, H, n_torque, Lambda_law, V, dV, mat_vec(J, dq), dx_N, mat_vec(dJ, dq), h_N,
+        Lambda_N, m_value, dx_Nd, ddx_Nd,
     )
 
 
@@ -201,6 +317,20 @@ class IdicTerms:
         self._objective_code = objective_code(objective)
         self._lower = np.ascontiguousarray(arm.lower_limits)
         self._upper = np.ascontiguousarray(arm.upper_limits)
+        # robust options (docs/equations.md), off by default: sigma_0 of the singular band;
+        # kappa's ramp rho and its rate rho' (1/s); the null reference's joint speed limit
+        self.singular_threshold = 0.0
+        self.singular_rate = 20.0  # 1/s: the damping rate of the lost joint directions (beta_N)
+        self.singular_stiffness = np.eye(arm.m)  # K of the spring on sigma_min (K_d)
+        self.null_scale = 1.0
+        self.null_scale_rate = 0.0
+        self.null_speed_limit = 0.0
+        self.diagnostics = np.zeros(2)  # sigma_min(J), lambda^2 of the last tick (threshold > 0)
+
+    def robust_off(self) -> bool:
+        """True when none of the robust options is on (the paper's tick)."""
+        return (self.singular_threshold == 0.0 and self.null_scale == 1.0
+                and self.null_scale_rate == 0.0 and self.null_speed_limit == 0.0)
 
     def pinocchio_terms(self, q, dq, previous_V, secondary_task=True):
         """Pinocchio's part of a tick: the arguments of :func:`idic_terms_arrays` up to kappa
@@ -232,8 +362,12 @@ class IdicTerms:
         )
 
     def options(self, q):
-        """The arguments of :func:`idic_terms_arrays` after kappa: (q, basis, objective, limits)."""
-        return q, self._basis_code, self._objective_code, self._lower, self._upper
+        """The arguments of :func:`idic_terms_arrays` after kappa: (q, basis, objective, limits,
+        then the robust options and the diagnostics array)."""
+        return (q, self._basis_code, self._objective_code, self._lower, self._upper,
+                float(self.singular_threshold), float(self.singular_rate),
+                self.singular_stiffness, float(self.null_scale),
+                float(self.null_scale_rate), float(self.null_speed_limit), self.diagnostics)
 
     def rotation(self):
         """R of the end-effector at the last :meth:`pinocchio_terms` (a view into the data)."""
@@ -246,7 +380,8 @@ class IdicTerms:
         """
         x, J, H, n_torque, Lambda, V, dV, dx, dx_N, h, h_N, Lambda_N, m_value, dx_Nd, ddx_Nd = (
             idic_terms_arrays(
-                *self.pinocchio_terms(q, dq, previous_V, secondary_task), float(kappa), *self.options(q)
+                *self.pinocchio_terms(q, dq, previous_V, secondary_task), float(kappa),
+                *self.options(q),
             )
         )
         ets = ExtendedTaskSpace(

@@ -28,6 +28,7 @@ from .controller import IdicController
 from .initial import DEFAULT_SEED, initial_configuration
 from .laws import DEFAULT_LAW, ImpedanceGains, TaskReference
 from .model import ArmModel
+from .payload import Payload, with_payload
 from .simulation import ArmSimulator
 from .trajectory import CirclePath, SpatialCircle
 
@@ -52,6 +53,13 @@ class ScenarioConfig:
     initial_joint_positions: tuple | None = None
     initial_seed: tuple | None = None
     initial_step: float = 2.0
+    # robust options of the controller (IdicController; 0: off) and a payload on the tool:
+    # declared to the controller's model, and carried by the simulated arm (its plant)
+    singular_threshold: float = 0.0
+    null_ramp_time: float = 0.0
+    null_speed_limit: float = 0.0
+    payload: Payload | None = None
+    plant_payload: Payload | None = None
 
     def controller_law(self) -> str | None:
         """The ``law`` argument of the controller (None: let ``weighting`` choose)."""
@@ -161,10 +169,15 @@ def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None) -> Scenari
     """Run the closed loop and return the recorded signals."""
     config = config or ScenarioConfig()
     q0 = initial_joint_positions(arm, config)
-    sim = ArmSimulator(arm, config.wall, q0, dt=config.dt, integrator=config.integrator)
+    plant = arm if config.plant_payload is None else with_payload(arm, config.plant_payload)
+    sim = ArmSimulator(plant, config.wall, q0, dt=config.dt, integrator=config.integrator)
+    if config.payload is not None:
+        arm = with_payload(arm, config.payload)  # the controller's own copy of the model
     controller = IdicController(
         arm, config.gains, config.weighting, law=config.controller_law(),
         basis=config.basis, objective=config.objective,
+        singular_threshold=config.singular_threshold, null_ramp_time=config.null_ramp_time,
+        null_speed_limit=config.null_speed_limit, control_period=config.control_period,
     )
     ticks = int(round(config.duration * config.control_rate))
     n, m, r = arm.n, arm.m, arm.r

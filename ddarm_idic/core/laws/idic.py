@@ -86,7 +86,8 @@ def idic_torque_from_errors(
 def idic_tick_arrays(
     M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa,
     f, f_d, x_d, dx_d, ddx_d, B_d, K_d, alpha, beta_N, R, R_d, q, basis, objective, q_lower,
-    q_upper,
+    q_upper, singular_threshold, singular_rate, singular_stiffness, null_scale, null_scale_rate,
+    null_speed_limit, diagnostics,
 ):
     """One IDIC tick on arrays: :func:`.idic_terms.idic_terms_arrays` (arguments up to kappa
     from :meth:`.idic_terms.IdicTerms.pinocchio_terms`, the options from
@@ -99,7 +100,8 @@ def idic_tick_arrays(
     x, J, H, n_torque, Lambda, V, _dV, dx, dx_N, h, h_N, _Lambda_N, m_value, dx_Nd, ddx_Nd = (
         idic_terms_arrays(
             M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa, q, basis,
-            objective, q_lower, q_upper,
+            objective, q_lower, q_upper, singular_threshold, singular_rate, singular_stiffness,
+            null_scale, null_scale_rate, null_speed_limit, diagnostics,
         )
     )
     e = task_error(axes, p, R, x_d, R_d)
@@ -119,10 +121,12 @@ def idic_tick_position_arrays(
     manipulability objective (the paper's form), with fewer arguments: a compiled call costs
     ~0.1 us per array argument to dispatch, and this is the paper scenario's tick.  The
     arrays it does not read (q and the joint limits) are stood in for by ``dq``; the
-    arithmetic is the same (e = x_d - x is the task error of position rows)."""
+    arithmetic is the same (e = x_d - x is the task error of position rows).  The robust
+    options are off (the diagnostics array, never written then, is stood in for by ``dq`` too)."""
     x, J, H, n_torque, Lambda, V, _dV, dx, dx_N, h, h_N, _Lambda_N, m_value, dx_Nd, ddx_Nd = (
         idic_terms_arrays(
             M, C, nle, p, J6, J6_ahead, axes, dq, V_ref, step, secondary, kappa, dq, 0, 0, dq, dq,
+            0.0, 0.0, K_d, 1.0, 0.0, 0.0, dq,
         )
     )
     tau, _tau_P, _tau_N = idic_torque_arrays(
@@ -145,7 +149,7 @@ class Idic(ControlLaw):
         fast = setup.idic_terms
         terms = fast.pinocchio_terms(q, dq, previous_V, secondary_task)
         f_d = setup.no_force if reference.force is None else reference.force
-        if setup.paper_form:  # the same lines through the entry with fewer arguments
+        if setup.paper_form and fast.robust_off():  # the same lines, fewer arguments
             return (*idic_tick_position_arrays(
                 *terms, float(gains.kappa), f, f_d, reference.x, reference.dx, reference.ddx,
                 gains.Bd, gains.Kd, float(gains.alpha), float(gains.beta_N),
