@@ -32,6 +32,9 @@ simulator:
     wall_normal: [0.0, 0.0, -1.0]  # ... pressed from above
     wall_stiffness: 200000.0
     wrench_frame: panda_hand_tcp
+    payload_mass: 0.0              # kg, a tool the simulated arm carries (the F/T wrench sees it)
+    payload_com: [0.0, 0.0, 0.0]   # m, its centre of mass in the end-effector frame
+    payload_inertia: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # kg m^2 about it: ixx iyy izz ixy ixz iyz
 
 idic_controller:
   ros__parameters:
@@ -73,6 +76,14 @@ idic_controller:
     join_velocity_tolerance: 0.01  # m/s
     ft_sign: on_environment        # on_environment (the simulator's) | on_sensor
     ft_bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # subtracted from every wrench; ~/zero_ft_sensor
+    ft_tool_compensation: false    # subtract the payload's weight as the sensor sees it (per q)
+    payload_mass: 0.0              # kg, a tool on the end-effector (added to the last body)
+    payload_com: [0.0, 0.0, 0.0]   # m, its centre of mass in the end-effector frame
+    payload_inertia: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # kg m^2 about it: ixx iyy izz ixy ixz iyz
+    payload_ramp_time: 1.0         # s: a changed payload blended in over this; 0: at once
+    singular_threshold: 0.0        # sigma_0 of J (m): damped inverse below it; 0: off
+    null_speed_limit: 0.0          # rad/s, soft limit of |V x_Nd'|; 0: off
+    null_ramp_time: 0.0            # s, kappa ramped in when the null motion starts; 0: off
     input_reliability: auto        # auto (lockstep: reliable, else best_effort) | reliable | best_effort
 
 trajectory:

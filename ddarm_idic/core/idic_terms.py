@@ -138,30 +138,33 @@ def damped_pseudoinverse(J, damping):
 
 
 @jit
-def shaped_null_reference(Lambda_N_inv, V, dV, dLambda_N, g, dg, kappa, kappa_rate, speed_limit):
-    """(x_Nd', x_Nd'') = kappa u, kappa u' + kappa' u with u = Lambda_N^-1 V^T g (kappa ramped:
-    rate kappa'), then the joint speed s = |V x_Nd'| softly limited to ``speed_limit`` (0: off):
-    x_Nd' -> c x_Nd', c = psi(s) / s, psi(s) = s up to s_k = speed_limit / 2, then
-    s_k + (speed_limit - s_k) tanh((s - s_k) / (speed_limit - s_k)); x_Nd'' -> c x_Nd'' +
-    c' x_Nd' with the exact c' (docs/equations.md, "Start from wherever the arm is")."""
+def ramped_null_reference(Lambda_N_inv, V, dV, dLambda_N, g, dg, kappa, kappa_rate):
+    """(x_Nd', x_Nd'') = (kappa u, kappa u' + kappa' u), u = Lambda_N^-1 V^T g, for a kappa that
+    changes at the rate kappa' (a ramp, the singular band's fade) or is 0."""
     u = mat_vec(Lambda_N_inv, mat_t_vec(V, g))
     du = mat_vec(Lambda_N_inv, mat_t_vec(dV, g) + mat_t_vec(V, dg) - mat_vec(dLambda_N, u))
-    dx_Nd = kappa * u
-    ddx_Nd = kappa * du + kappa_rate * u
-    if speed_limit > 0.0:
-        w = mat_vec(V, dx_Nd)
-        s = math.sqrt(np.sum(w * w))
-        knee = 0.5 * speed_limit
-        if s > knee:
-            span = speed_limit - knee
-            dw = mat_vec(dV, dx_Nd) + mat_vec(V, ddx_Nd)
-            ds = np.sum(w * dw) / s
-            th = math.tanh((s - knee) / span)
-            c = (knee + span * th) / s
-            dc = (1.0 - th * th - c) * ds / s
-            ddx_Nd = c * ddx_Nd + dc * dx_Nd
-            dx_Nd = c * dx_Nd
-    return dx_Nd, ddx_Nd
+    return kappa * u, kappa * du + kappa_rate * u
+
+
+@jit
+def limited_null_speed(V, dV, dx_Nd, ddx_Nd, speed_limit):
+    """x_Nd' with its joint speed s = |V x_Nd'| softly limited to ``speed_limit``, and x_Nd''
+    to match: x_Nd' -> c x_Nd', c = psi(s) / s, psi(s) = s up to s_k = speed_limit / 2, then
+    s_k + (speed_limit - s_k) tanh((s - s_k) / (speed_limit - s_k)) (C2 at s_k, < speed_limit);
+    x_Nd'' -> c x_Nd'' + c' x_Nd', c' = (psi'(s) - c) s' / s, s' = w^T w' / s, w = V x_Nd'
+    (docs/equations.md, "Start from wherever the arm is").  Unchanged below s_k."""
+    w = mat_vec(V, dx_Nd)
+    s = math.sqrt(np.sum(w * w))
+    knee = 0.5 * speed_limit
+    if not s > knee:
+        return dx_Nd, ddx_Nd
+    span = speed_limit - knee
+    dw = mat_vec(dV, dx_Nd) + mat_vec(V, ddx_Nd)
+    ds = np.sum(w * dw) / s
+    th = math.tanh((s - knee) / span)
+    c = (knee + span * th) / s
+    dc = (1.0 - th * th - c) * ds / s
+    return c * dx_Nd, c * ddx_Nd + dc * dx_Nd
 
 
 @jit
@@ -270,16 +273,17 @@ def idic_terms_arrays(
         fade = (1.0 - band) ** 3
         scale = null_scale * fade
         scale_rate = null_scale_rate * fade - null_scale * 3.0 * (1.0 - band) ** 2 * band_rate
-        if kappa != 0.0 and scale == 1.0 and scale_rate == 0.0 and null_speed_limit == 0.0:
+        if kappa != 0.0 and scale == 1.0 and scale_rate == 0.0:
             dx_Nd = kappa * mat_vec(Lambda_N_inv, mat_t_vec(V, g))
             ddx_Nd = kappa * mat_vec(
                 Lambda_N_inv,
                 mat_t_vec(dV, g) + mat_t_vec(V, dg) - mat_vec(dLambda_N, dx_Nd / kappa),
             )
-        else:  # kappa ramped or 0 (no division by it), or the speed limited
-            dx_Nd, ddx_Nd = shaped_null_reference(
-                Lambda_N_inv, V, dV, dLambda_N, g, dg, kappa * scale, kappa * scale_rate,
-                null_speed_limit)
+        else:  # kappa ramped, faded or 0 (no division by it)
+            dx_Nd, ddx_Nd = ramped_null_reference(
+                Lambda_N_inv, V, dV, dLambda_N, g, dg, kappa * scale, kappa * scale_rate)
+        if null_speed_limit > 0.0:
+            dx_Nd, ddx_Nd = limited_null_speed(V, dV, dx_Nd, ddx_Nd, null_speed_limit)
     else:
         dx_Nd = np.zeros(V.shape[1])
         ddx_Nd = np.zeros(V.shape[1])

@@ -45,7 +45,7 @@ def payload_problem(mass, com, inertia) -> str | None:
 
     mass in [0, MAX_PAYLOAD_MASS] kg; com 3 finite values within +-MAX_PAYLOAD_COM m; inertia 6
     finite values (ixx, iyy, izz, ixy, ixz, iyz) of a positive semi-definite matrix whose
-    principal moments satisfy the triangle inequality (a real body), zero without a mass.
+    principal moments satisfy the triangle inequality (a real body's).
     """
     try:
         mass = float(mass)
@@ -61,8 +61,6 @@ def payload_problem(mass, com, inertia) -> str | None:
             math.isfinite(v) and abs(v) <= MAX_PAYLOAD_INERTIA for v in inertia):
         return (f"payload_inertia must be 6 finite values (ixx iyy izz ixy ixz iyz) within "
                 f"+-{MAX_PAYLOAD_INERTIA:g} kg m^2, got {inertia}")
-    if mass == 0.0 and any(inertia):
-        return f"payload_inertia must be 0 without a mass (payload_mass 0), got {inertia}"
     ixx, iyy, izz, ixy, ixz, iyz = inertia
     moments = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
     tol = 1e-9 * max(1.0, float(np.abs(moments).max()))
@@ -76,16 +74,25 @@ def payload_problem(mass, com, inertia) -> str | None:
 
 
 def blend(a: Payload, b: Payload, s: float) -> Payload:
-    """(1 - s) a + s b as mass distributions (linear in the inertial parameters: a body)."""
+    """(1 - s) a + s b as mass distributions (linear in the inertial parameters: a body): the mass
+    and first moment blended, the inertia about the new centre of mass by the parallel-axis
+    theorem, a sum of positive semi-definite terms (no cancellation that could make it
+    indefinite)."""
     if s <= 0.0:
         return a
     if s >= 1.0:
         return b
-    pa, pb = a.spatial().toDynamicParameters(), b.spatial().toDynamicParameters()
-    mixed = pin.Inertia.FromDynamicParameters((1.0 - s) * pa + s * pb)
-    I = mixed.inertia
-    return Payload(float(mixed.mass), tuple(float(v) for v in mixed.lever),
-                   tuple(float(I[i, j]) for i, j in _UPPER))
+    weights = ((1.0 - s, a), (s, b))
+    mass = sum(w * p.mass for w, p in weights)
+    com = np.zeros(3)
+    if mass > 0.0:
+        com = sum(w * p.mass * np.asarray(p.com, dtype=float) for w, p in weights) / mass
+    inertia = np.zeros((3, 3))
+    for w, p in weights:
+        d = np.asarray(p.com, dtype=float) - com
+        inertia += w * (p.spatial().inertia + p.mass * ((d @ d) * np.eye(3) - np.outer(d, d)))
+    return Payload(float(mass), tuple(float(c) for c in com),
+                   tuple(float(inertia[i, j]) for i, j in _UPPER))
 
 
 class PayloadCarrier:

@@ -169,8 +169,8 @@ def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None) -> Scenari
     """Run the closed loop and return the recorded signals."""
     config = config or ScenarioConfig()
     q0 = initial_joint_positions(arm, config)
-    plant = arm if config.plant_payload is None else with_payload(arm, config.plant_payload)
-    sim = ArmSimulator(plant, config.wall, q0, dt=config.dt, integrator=config.integrator)
+    sim = ArmSimulator(arm, config.wall, q0, dt=config.dt, integrator=config.integrator,
+                       payload=config.plant_payload)
     if config.payload is not None:
         arm = with_payload(arm, config.payload)  # the controller's own copy of the model
     controller = IdicController(

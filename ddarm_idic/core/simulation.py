@@ -30,6 +30,7 @@ import pinocchio as pin
 from .contact import Wall
 from .kinematics import LWA
 from .model import ArmModel
+from .payload import Payload, with_payload
 
 INTEGRATORS = ("semi_implicit_euler", "rk4")
 
@@ -46,7 +47,11 @@ class ArmSimulator:
         dt: float = 4e-5,
         integrator: str = "semi_implicit_euler",
         clip_effort: bool = True,
+        payload: Payload | None = None,
     ):
+        if payload is not None and not payload.empty:
+            arm = with_payload(arm, payload)  # the plant carries the tool (its own model copy)
+        self.payload = payload
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {INTEGRATORS}, got '{integrator}'")
         if not (np.isfinite(dt) and dt > 0.0):
@@ -61,6 +66,7 @@ class ArmSimulator:
         self.q = np.array(q0, dtype=float)
         self.dq = np.zeros(arm.n) if dq0 is None else np.array(dq0, dtype=float)
         self.tau = np.zeros(arm.n)
+        self.ddq = np.zeros(arm.n)  # q'' of the last step (the payload's load on the sensor)
         self._data = arm.model.createData()  # own workspace: never shares with a controller
         self._position_axes = np.asarray(arm.position_axes)
         self.force = np.zeros(arm.m)  # f at the current state, on the environment (task rows)
@@ -160,6 +166,26 @@ class ArmSimulator:
             wrench[self._rows[: self._f_contact.size]] = self._f_contact
         return wrench[:3]
 
+    def sensor_force(self, frame_id: int) -> np.ndarray:
+        """What an F/T sensor in frame ``frame_id`` between the arm and the tool reads (3, in
+        that frame, the convention of f: exerted on what is beyond it): the contact force plus,
+        with a payload, the force that holds and accelerates it, m (a_c - g), a_c the classical
+        acceleration of its centre of mass at the current state with the last step's q''."""
+        force = self.contact_force
+        model, data = self.arm.model, self._data
+        if self.payload is not None and not self.payload.empty:
+            frame = model.frames[self.arm.ee_frame_id]
+            joint = frame.parentJoint
+            pin.forwardKinematics(model, data, self.q, self.dq, self.ddq)
+            c = frame.placement.act(np.array(self.payload.com, dtype=float))  # joint frame
+            v, a = data.v[joint], data.a[joint]
+            w = v.angular
+            a_c = a.linear + np.cross(a.angular, c) + np.cross(w, v.linear + np.cross(w, c))
+            a_c = data.oMi[joint].rotation @ a_c
+            force = force + self.payload.mass * (a_c - model.gravity.linear)
+        pin.framesForwardKinematics(model, data, self.q)
+        return data.oMf[frame_id].rotation.T @ force
+
     def _acceleration(self, q, dq, f=None):
         """q'' at (q, q') with the held torque and the contact force f at p(q) (on the
         contact's rows; computed if None)."""
@@ -182,7 +208,8 @@ class ArmSimulator:
         # the force at the current state was computed at the end of the last step
         f_now = self.force if self._same_rows or self._contact is None else self._f_contact
         if self.integrator == "semi_implicit_euler":
-            dq = dq + dt * self._acceleration(q, dq, f_now)
+            self.ddq = self._acceleration(q, dq, f_now)
+            dq = dq + dt * self.ddq
             q = q + dt * dq
         else:
             a1 = self._acceleration(q, dq, f_now)
@@ -193,6 +220,7 @@ class ArmSimulator:
             q4, v4 = q + dt * v3, dq + dt * a3
             a4 = self._acceleration(q4, v4)
             q = q + dt / 6.0 * (dq + 2.0 * v2 + 2.0 * v3 + v4)
+            self.ddq = (a1 + 2.0 * a2 + 2.0 * a3 + a4) / 6.0
             dq = dq + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         self.q, self.dq = q, dq
         self.step_count += 1
@@ -211,7 +239,8 @@ class ArmSimulator:
         if f is not self._free_force and f.any():
             J = pin.computeFrameJacobian(model, data, q, fid, LWA)[self._rows, :]
             tau = tau - J.T @ f
-        dq = dq + dt * pin.aba(model, data, q, dq, tau)
+        self.ddq = pin.aba(model, data, q, dq, tau)
+        dq = dq + dt * self.ddq
         q = q + dt * dq
         self.q, self.dq = q, dq
         self.step_count += 1

@@ -67,6 +67,7 @@ from ddarm_idic.core.contact import ContactPlane, Wall
 from ddarm_idic.core.initial import DEFAULT_SEED, InitialConfigurationError, initial_configuration
 from ddarm_idic.core.kinematics import end_effector_position, frame_rotation
 from ddarm_idic.core.objectives import OBJECTIVES
+from ddarm_idic.core.payload import MAX_PAYLOAD_MASS, Payload, payload_problem
 from ddarm_idic.core.robots import ARMS
 from ddarm_idic.core.simulation import INTEGRATORS, ArmSimulator
 from ddarm_idic.ros import parameters as P
@@ -141,8 +142,12 @@ class SimulatorNode(Node):
 
         q0 = self._initial_configuration(get("initial_ee_position"), get("initial_joint_positions"))
         self.get_logger().info(f"model: {self._model_text()}")
+        payload = Payload(get("payload_mass"), tuple(get("payload_com")),
+                          tuple(get("payload_inertia")))
+        self._payload_on = not payload.empty  # the wrench carries the tool at every step
         self.sim = ArmSimulator(
-            arm, self.wall, q0, dt=self.dt_ns * 1e-9, integrator=get("integrator")
+            arm, self.wall, q0, dt=self.dt_ns * 1e-9, integrator=get("integrator"),
+            payload=payload,
         )
         self.sim.set_torque(np.zeros(n))
 
@@ -267,6 +272,14 @@ class SimulatorNode(Node):
         d(self, "wrench_frame", "ee_link",
           "frame /ft_sensor/wrench is expressed in (the force acts at the ee_frame origin)",
           read_only=True)
+        d(self, "payload_mass", 0.0, "kg of a tool the simulated arm carries on its end-effector "
+          "(unknown to the controller unless declared there too); the F/T wrench then includes "
+          "the force that holds and accelerates it, m (a_c - g)", read_only=True,
+          floating_point_range=P.float_range(0.0, MAX_PAYLOAD_MASS))
+        d(self, "payload_com", [0.0, 0.0, 0.0], "its centre of mass (m, end-effector frame)",
+          read_only=True)
+        d(self, "payload_inertia", [0.0] * 6, "its inertia about the centre of mass (kg m^2, "
+          "end-effector axes: ixx iyy izz ixy ixz iyz)", read_only=True)
 
     def _checks(self) -> dict:
         arm_n = self.arm.n
@@ -296,6 +309,9 @@ class SimulatorNode(Node):
             "wrench_frame": lambda v: None
             if self.arm.model.existFrame(v)
             else f"frame '{v}' is not in the model",
+            "payload_mass": lambda v: payload_problem(v, (0.0,) * 3, (0.0,) * 6),
+            "payload_com": lambda v: payload_problem(0.0, v, (0.0,) * 6),
+            "payload_inertia": lambda v: payload_problem(0.0, (0.0,) * 3, v),
         }
 
     @staticmethod
@@ -446,7 +462,9 @@ class SimulatorNode(Node):
         CDR_STAMP.pack_into(state.buffer, state.stamp_offset, sec, nanosec)
         CDR_STAMP.pack_into(wrench.buffer, wrench.stamp_offset, sec, nanosec)
         force = sim.force
-        if any(force.tolist()):  # ~10x cheaper than ndarray.any() for m = 2
+        if self._payload_on:
+            self._tool(force, sim.step_count)
+        elif any(force.tolist()):  # ~10x cheaper than ndarray.any() for m = 2
             self._contact(force, sim.step_count)
         elif self._force_nonzero:
             self._force_vector[:] = 0.0
@@ -468,6 +486,16 @@ class SimulatorNode(Node):
         base = self.sim.contact_force
         rotation = frame_rotation(self.arm, self.sim.q, self.wrench_frame_id)
         self._force_vector[:] = rotation.T @ base
+        self._force_nonzero = True
+
+    def _tool(self, force, step):
+        """With a payload: the wrench is the sensor's, contact force plus the tool's load."""
+        if any(force.tolist()):
+            magnitude = float(np.sqrt(force @ force))
+            self.peak_force = max(self.peak_force, magnitude)
+            if self.first_contact_ns is None:
+                self.first_contact_ns = step * self.dt_ns
+        self._force_vector[:] = self.sim.sensor_force(self.wrench_frame_id)
         self._force_nonzero = True
 
     def _publish_driver_rate(self):

@@ -14,7 +14,8 @@ Decides nothing itself; it runs the pieces in order (what the node's ``_tick`` d
    (:class:`~ddarm_idic.runtime.safe_command.SafeCommand`) at an exact singularity
    or for a non-finite torque.
 
-Also the published task error: e = x_d(t) - x(q) of the *measured* state at its own
+Before 1., a payload ramp (``payload``, :class:`~.gain_staging.PayloadRamp`) puts the payload
+of the tick's time on the model.  Also the published task error: e = x_d(t) - x(q) of the *measured* state at its own
 time t (with h > 0 the controller's own e is that of the predicted state).
 
 ROS-free: numpy arrays and integer ns in, a :class:`TickResult` out.
@@ -50,6 +51,7 @@ class ControlLoop:
         self.safe = safe
         self.predictor = predictor
         self.targets = TaskTargets(arm, joiner)
+        self.payload = None  # a PayloadRamp, applied at each tick's time
         self._model_order = np.argsort(shaper.order)  # tau_model = command[_model_order]
 
     def previous_torque(self) -> np.ndarray:
@@ -57,6 +59,8 @@ class ControlLoop:
         return self.shaper.last[self._model_order]
 
     def tick(self, q, dq, f, t_ns: int, horizon_ns: int = 0) -> TickResult:
+        if self.payload is not None:
+            self.payload.apply(t_ns)
         if horizon_ns > 0:
             qp, dqp = self.predictor.predict(q, dq, self.previous_torque(), f, horizon_ns * 1e-9)
         else:

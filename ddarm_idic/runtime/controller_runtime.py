@@ -18,11 +18,12 @@ import numpy as np
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS, ImpedanceGains, TaskReference
+from ddarm_idic.core.payload import Payload, PayloadCarrier
 
 from . import watchdog as W
 from .command_shaper import CommandShaper
 from .control_loop import ControlLoop
-from .gain_staging import GainStaging, gain_matrix, gains_with
+from .gain_staging import GainStaging, PayloadRamp, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
 from .parameters import law_in_effect, reachable_laws
@@ -39,6 +40,13 @@ LOG_INTERVAL = 1.0
 SLOW_TICK = 0.05
 #: Parameters that change the impedance gains.
 GAIN_NAMES = frozenset({"alpha", "Bd", "Kd", "beta_N", "kappa"})
+#: Parameters of the payload (ramped to over payload_ramp_time).
+PAYLOAD_NAMES = frozenset({"payload_mass", "payload_com", "payload_inertia"})
+
+
+def _payload(values) -> Payload:
+    return Payload(float(values["payload_mass"]), tuple(float(c) for c in values["payload_com"]),
+                   tuple(float(i) for i in values["payload_inertia"]))
 
 
 class LawUnavailable(ValueError):
@@ -70,6 +78,8 @@ class ControllerRuntime:
                                kappa=v["kappa"]),
                 torque_limits=self.model_order(v["torque_limits"]), law=law,
                 basis=v["null_basis"], objective=v["objective"],
+                singular_threshold=v["singular_threshold"], null_ramp_time=v["null_ramp_time"],
+                null_speed_limit=v["null_speed_limit"], control_period=self.period_ns * 1e-9,
             )
         except ValueError as exc:
             raise LawUnavailable(f"controller_law: {exc}") from None
@@ -82,7 +92,11 @@ class ControllerRuntime:
         self.loop = ControlLoop(arm, self.controller, self.joiner, self.shaper, self.safe,
                                 StatePredictor(arm))
         self.intake = JointStateIntake(joints, order, arm.n)
-        self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"])
+        self.payload = PayloadRamp(PayloadCarrier(arm), _payload(v), v["payload_ramp_time"])
+        self.loop.payload = self.payload
+        self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"], tool=self.payload,
+                                   tool_compensation=v["ft_tool_compensation"])
+        self._in_band = False  # the last tick was in the singular band
         self.watchdog = W.StaleWatchdog(v["stale_periods"], v["stale_timeout_min"])
         self.latency = LatencyEstimator()
         self.state_period = StatePeriod()
@@ -140,10 +154,25 @@ class ControllerRuntime:
             self.stats.safe_commands += 1
             self.log(result.failure.split()[0], "error",
                      f"{result.failure}: commanding the safe command ({self.safe.kind})")
+        if result.out is not None and result.out.sigma_min is not None:
+            self._report_band(result.out)
         took = self._perf() - arrival
         self.stats.tick(took, latency)
         if took > SLOW_TICK:
             self.log("slow", "warn", f"tick at {stamp * 1e-9:.6f} s took {took * 1e3:.1f} ms")
+
+    def _report_band(self, out):
+        """A throttled warning while sigma_min(J) is below singular_threshold, a line when it
+        is out again."""
+        inside = out.damping > 0.0
+        text = f"sigma_min(J) = {out.sigma_min:.4g}, m(q) = {out.manipulability:.4g}"
+        if inside:
+            self.log("singular-band", "warn", (
+                f"near a singularity: {text} < singular_threshold "
+                f"{self.controller.singular_threshold:g}: damped inverse, null reference faded"))
+        elif self._in_band:
+            self.logger.info(f"out of the singular band again: {text}")
+        self._in_band = inside
 
     def record_latency(self, latency):
         est = self.latency
@@ -200,7 +229,17 @@ class ControllerRuntime:
             "join_velocity_tolerance": lambda v: setattr(self.joiner, "velocity_tolerance", v),
             "ft_sign": self.wrench.set_sign,
             "ft_bias": self.wrench.set_bias,
+            "ft_tool_compensation": lambda v: setattr(self.wrench, "tool_compensation", v),
+            "singular_threshold": lambda v: setattr(ctl, "singular_threshold", v),
+            "null_speed_limit": lambda v: setattr(ctl, "null_speed_limit", v),
+            "null_ramp_time": lambda v: setattr(ctl, "null_ramp_time", v),
+            "payload_ramp_time": lambda v: setattr(self.payload, "ramp_time", v),
         }
+        if staged.keys() & PAYLOAD_NAMES:  # the three together: the new target, ramped to
+            target = self.payload.target
+            self.payload.change(_payload({
+                "payload_mass": target.mass, "payload_com": target.com,
+                "payload_inertia": target.inertia, **staged}))
         for name, value in staged.items():
             if name in setters:
                 setters[name](value)

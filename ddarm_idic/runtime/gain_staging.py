@@ -1,4 +1,5 @@
-"""Gain staging: validated runtime parameter changes, applied together at the next tick.
+"""Gain staging: validated runtime parameter changes, applied together at the next tick, and
+the ramp of a changed payload (:class:`PayloadRamp`).
 
 Decides whether a new gain is acceptable and when it takes effect.  The checks are
 plain functions ``value -> None | reason`` (the node's set-parameters callback calls
@@ -19,6 +20,7 @@ import threading
 import numpy as np
 
 from ddarm_idic.core.laws import ImpedanceGains
+from ddarm_idic.core.payload import Payload, blend, payload_problem
 
 #: Sanity bound on the eigenvalues of Bd and Kd (N s/m, N/m) and on beta_N, kappa.
 MAX_GAIN = 1e9
@@ -119,3 +121,59 @@ class GainStaging:
         with self._lock:
             staged, self._staged = self._staged, {}
         return staged
+
+
+def payload_check(field: str):
+    """The check of ``payload_mass`` / ``payload_com`` / ``payload_inertia`` on its own (the
+    other two at their neutral values): :func:`ddarm_idic.core.payload.payload_problem`."""
+    def check(value):
+        if field == "mass":
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                return f"must be a number, got {value!r}"
+            return payload_problem(value, (0.0,) * 3, (0.0,) * 6)
+        values = list(value)
+        if not all(isinstance(v, float) for v in values):
+            return f"must be numbers, got {values}"
+        if field == "com":
+            return payload_problem(0.0, values, (0.0,) * 6)
+        return payload_problem(0.0, (0.0,) * 3, values)
+
+    return check
+
+
+class PayloadRamp:
+    """A payload on ``carrier`` (:class:`ddarm_idic.core.payload.PayloadCarrier`) that moves to a
+    new value over ``ramp_time`` s of tick time, C2: blend(start, target, 10u^3 - 15u^4 + 6u^5),
+    u = (t - t0) / ramp_time, t0 the first tick after the change (0: at once)."""
+
+    def __init__(self, carrier, payload: Payload, ramp_time: float = 0.0):
+        self.carrier = carrier
+        self.ramp_time = float(ramp_time)
+        self.start = self.target = payload
+        self._t0 = None
+        carrier.set(payload)
+
+    def change(self, payload: Payload):
+        """A new target, ramped to from the payload on the model now."""
+        self.start, self.target, self._t0 = self.carrier.payload, payload, None
+
+    def at(self, t_ns: int) -> Payload:
+        """The payload at tick time ``t_ns`` (the first call after a change starts the ramp)."""
+        if self.start is self.target:
+            return self.target
+        if self._t0 is None:
+            self._t0 = t_ns
+        elif t_ns < self._t0:  # time went back (a restarted driver): blend on from where it is
+            self.start, self._t0 = self.carrier.payload, t_ns
+        T = self.ramp_time
+        u = 1.0 if T <= 0.0 else min((t_ns - self._t0) * 1e-9 / T, 1.0)
+        if u >= 1.0:
+            self.start = self.target
+            return self.target
+        return blend(self.start, self.target, u * u * u * (10.0 + u * (-15.0 + 6.0 * u)))
+
+    def apply(self, t_ns: int):
+        """Put the payload of ``t_ns`` on the model (only when it changed)."""
+        payload = self.at(t_ns)
+        if payload != self.carrier.payload:
+            self.carrier.set(payload)

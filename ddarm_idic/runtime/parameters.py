@@ -20,8 +20,9 @@ from ddarm_idic.core.controller import WEIGHTINGS
 from ddarm_idic.core.decomposition import BASES
 from ddarm_idic.core.objectives import OBJECTIVES
 from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAW_WEIGHTING, LAWS
+from ddarm_idic.core.payload import MAX_PAYLOAD_COM, MAX_PAYLOAD_MASS
 
-from .gain_staging import MAX_GAIN, finite_list_check, gain_check, per_joint_check
+from .gain_staging import MAX_GAIN, finite_list_check, gain_check, payload_check, per_joint_check
 from .safe_command import SAFE_COMMANDS
 from .wrench_intake import FT_SIGNS
 
@@ -194,6 +195,29 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check) -> list:
         S("ft_bias", [0.0] * 6, "sensor bias subtracted from every wrench (fx fy fz tx ty tz, in "
           "its own frame); set by ~/zero_ft_sensor", finite_list_check(6, MAX_BIAS),
           constraints=f"6 values within +-{MAX_BIAS:g}"),
+        S("ft_tool_compensation", False, "subtract the declared payload's static wrench as the "
+          "sensor sees it at each q (-m g in the sensor frame, per orientation) from the F/T "
+          "reading, and from the readings ~/zero_ft_sensor averages"),
+        S("payload_mass", 0.0, "mass (kg) of a tool on the end-effector, added to the model's "
+          "last body (gravity, H, Lambda, the decomposition); a change is ramped in over "
+          "payload_ramp_time", payload_check("mass"), float_range=(0.0, MAX_PAYLOAD_MASS)),
+        S("payload_com", [0.0, 0.0, 0.0], "the payload's centre of mass (m, end-effector frame)",
+          payload_check("com"), constraints=f"3 values within +-{MAX_PAYLOAD_COM:g}"),
+        S("payload_inertia", [0.0] * 6, "the payload's inertia about its centre of mass (kg m^2, "
+          "end-effector axes: ixx iyy izz ixy ixz iyz)", payload_check("inertia"),
+          constraints="6 values, positive semi-definite, triangle inequality"),
+        S("payload_ramp_time", 1.0, "s (of tick time) over which a changed payload is blended in, "
+          "C2; 0: at once", in_range(0.0, 60.0), float_range=(0.0, 60.0)),
+        S("singular_threshold", 0.0, "sigma_0 (units of J: m on position rows): where "
+          "sigma_min(J) < sigma_0 the controller damps Lambda and V', damps and springs back the "
+          "joint directions the task loses, fades the null reference and warns (throttled) with "
+          "sigma_min and m(q); 0: off (docs/equations.md)", in_range(0.0, 10.0),
+          float_range=(0.0, 10.0)),
+        S("null_speed_limit", 0.0, "soft limit (rad/s) of the null reference's joint speed "
+          "|V x_Nd'|; 0: off", in_range(0.0, 100.0), float_range=(0.0, 100.0)),
+        S("null_ramp_time", 0.0, "s over which kappa is ramped in (C2) whenever the null motion "
+          "toward the objective starts (first tick, a reference after a hold, a restart); 0: off",
+          in_range(0.0, 60.0), float_range=(0.0, 60.0)),
         S("input_reliability", "auto", "QoS reliability of the /joint_states and /ft_sensor/wrench "
           "subscriptions: auto (reliable in lockstep, best_effort otherwise: the newest state, not "
           "a backlog) | reliable | best_effort (matches any publisher)",

@@ -8,6 +8,10 @@ Decides which force a tick uses:
   exerts on the environment, the paper's f and the simulator's convention) or
   ``on_sensor`` (-1: the force the environment exerts on the sensor, what most F/T
   sensors and force_torque_sensor_broadcaster report);
+* with ``ft_tool_compensation``, less the static wrench of the declared payload as the sensor
+  sees it at the tick's q (:func:`~ddarm_idic.core.payload.tool_wrench_in_frame`: -m g turned
+  into the sensor frame, per orientation); the readings kept for zeroing are compensated too,
+  so ``~/zero_ft_sensor`` with the tool on takes the sensor's own offset;
 * rotated into the base frame with the model's frame placement at the tick's q;
   the task-axis components are f;
 * a rejected reading (non-finite values, a frame the model does not have) gives the
@@ -28,6 +32,7 @@ import math
 import numpy as np
 
 from ddarm_idic.core.kinematics import force_in_task_axes
+from ddarm_idic.core.payload import tool_wrench_in_frame
 
 from .state_intake import Rejection
 
@@ -39,8 +44,14 @@ BIAS_SAMPLES = 25
 class WrenchIntake:
     """f (base frame, task axes) from a wrench reading; see the module docstring."""
 
-    def __init__(self, arm, sign: str = "on_environment", bias=None, max_age_ns: int = 50_000_000):
+    def __init__(self, arm, sign: str = "on_environment", bias=None, max_age_ns: int = 50_000_000,
+                 tool=None, tool_compensation: bool = False):
         self.arm = arm
+        self._data = arm.model.createData()
+        # the payload at a tick time (an object with at(t_ns), e.g. runtime.gain_staging's
+        # PayloadRamp), subtracted as the sensor sees it when tool_compensation is on
+        self.tool = tool
+        self.tool_compensation = bool(tool_compensation)
         self._frame_ids = {f.name: i for i, f in enumerate(arm.model.frames)}
         self.set_sign(sign)
         self.set_bias(bias if bias is not None else [0.0] * 6)
@@ -76,7 +87,8 @@ class WrenchIntake:
                 f"non-finite values (force {tuple(force)}, torque {tuple(torque)})",
             )
         raw = np.array(values, dtype=float)
-        self._recent.append((frame_id, raw))
+        tool = self._tool_reading(fid, q, tick_time)
+        self._recent.append((frame_id, raw if tool is None else raw - tool))
         if tick_time - stamp > self.max_age_ns:
             self._last_f, self._last_stamp = self._zero.copy(), None
             return self._zero.copy(), Rejection(
@@ -84,9 +96,22 @@ class WrenchIntake:
                 f"the tick (limit {self.max_age_ns * 1e-9:.3f} s): f = 0",
             )
         f_sensor = self._sign * (raw[:3] - self.bias[:3])
+        if tool is not None:
+            f_sensor = f_sensor - self._sign * tool[:3]
         f = force_in_task_axes(self.arm, q, fid, f_sensor)
         self._last_f, self._last_stamp = f, stamp
         return f, None
+
+    def _tool_reading(self, fid, q, tick_time):
+        """The payload's static wrench as the raw reading carries it (6, sensor frame, the
+        reading's own sign), or None when not compensated."""
+        if not self.tool_compensation or self.tool is None:
+            return None
+        payload = self.tool.at(tick_time)
+        if payload.empty:
+            return None
+        force, torque = tool_wrench_in_frame(self.arm, q, fid, payload, self._data)
+        return self._sign * np.concatenate((force, torque))
 
     def _fallback(self, tick_time, kind, why):
         held = self._last_stamp is not None and tick_time - self._last_stamp <= self.max_age_ns
