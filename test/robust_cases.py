@@ -35,7 +35,8 @@ def panda_hand_down_6d_optimum() -> tuple:
 def quintic(u):
     """(s, s', s'') of 10u^3 - 15u^4 + 6u^5 on [0, 1] (held outside), derivatives in u."""
     u = min(max(u, 0.0), 1.0)
-    return u ** 3 * (10 - 15 * u + 6 * u * u), 30 * u * u * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u)
+    return (u ** 3 * (10 - 15 * u + 6 * u * u), 30 * u * u * (1 - u) ** 2,
+            60 * u * (1 - u) * (1 - 2 * u))
 
 
 class Excursion:

@@ -31,7 +31,9 @@ The lines are written once, in :func:`idic_terms_arrays`, with the helpers of
 disabled with ``DDARM_IDIC_NO_JIT=1``), else numpy.  The controller runs it and the
 control law in one compiled call (:func:`ddarm_idic.core.laws.idic.idic_tick_arrays`).
 A J J^T, H or Lambda_N that is not positive definite (a singular arm) raises
-``numpy.linalg.LinAlgError``.
+``numpy.linalg.LinAlgError``.  The robust options (a singular band, kappa's ramp, a soft limit
+of the null reference's speed; all off by default, then bit for bit the lines above) are
+derived in docs/equations.md.
 """
 
 from __future__ import annotations

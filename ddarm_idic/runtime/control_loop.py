@@ -15,7 +15,9 @@ Decides nothing itself; it runs the pieces in order (what the node's ``_tick`` d
    or for a non-finite torque.
 
 Before 1., a payload ramp (``payload``, :class:`~.gain_staging.PayloadRamp`) puts the payload
-of the tick's time on the model.  Also the published task error: e = x_d(t) - x(q) of the *measured* state at its own
+of the tick's time on the model.
+
+Also the published task error: e = x_d(t) - x(q) of the *measured* state at its own
 time t (with h > 0 the controller's own e is that of the predicted state).
 
 ROS-free: numpy arrays and integer ns in, a :class:`TickResult` out.

@@ -22,6 +22,14 @@ ACCEPTED = {
     "join_velocity_tolerance": {"zero"},
     "ft_bias": {"zero", "negative"},  # any finite bias within +-1e6
     "weighting": {"empty"},  # deprecated; '' (the default) = the metric of controller_law
+    "ft_tool_compensation": {"flipped"},
+    "payload_mass": {"zero"},  # [0, 1000] kg
+    "payload_com": {"zero", "negative"},  # within +-10 m
+    "payload_inertia": {"zero"},  # positive semi-definite: a negative moment is rejected
+    "payload_ramp_time": {"zero"},  # 0 = at once
+    "singular_threshold": {"zero"},  # 0 = off (the default)
+    "null_speed_limit": {"zero"},
+    "null_ramp_time": {"zero"},
 }
 LIMITS = np.array([200.0, 100.0, 40.0])
 

@@ -31,7 +31,8 @@ def basis(t):
 
 
 def raw(t):
-    return np.array([3.0 * t ** 2 - 0.5, 1.2 * np.sin(2.0 * t)]), np.array([6.0 * t, 2.4 * np.cos(2.0 * t)])
+    x = np.array([3.0 * t ** 2 - 0.5, 1.2 * np.sin(2.0 * t)])
+    return x, np.array([6.0 * t, 2.4 * np.cos(2.0 * t)])
 
 
 def limited(t):

@@ -17,7 +17,8 @@ DQ = np.array([0.3, -0.2, 0.5])
 
 @pytest.mark.parametrize("law, basis, objective", [
     ("idic", "euclidean", "manipulability"), ("idic", "weighted", "joint_limits"),
-    ("projected_osc", "euclidean", "manipulability"), ("no_null_control", "euclidean", "manipulability"),
+    ("projected_osc", "euclidean", "manipulability"),
+    ("no_null_control", "euclidean", "manipulability"),
 ])
 def test_kappa_zero_is_the_damped_null_motion(law, basis, objective):
     arm = load_arm_model()

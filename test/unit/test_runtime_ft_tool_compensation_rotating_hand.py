@@ -65,5 +65,5 @@ def test_uncompensated_the_ticks_read_the_weight():
     assert abs(force[-1] - weight) < 0.05
     rise = (1.0 - 0.8) * weight / 900.0
     assert abs(drift[-1] - rise) <= 0.03 * rise, (drift[-1], rise)
-    print(f"uncompensated: |f| {force[-1]:.4f} N (m g = {weight:.4f}), the hand {drift[-1] * 1e3:.4f}"
-          f" mm off ((1 - alpha) m g / K = {rise * 1e3:.4f})")
+    print(f"uncompensated: |f| {force[-1]:.4f} N (m g = {weight:.4f}), the hand "
+          f"{drift[-1] * 1e3:.4f} mm off ((1 - alpha) m g / K = {rise * 1e3:.4f})")
