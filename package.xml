@@ -22,6 +22,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
@@ -37,9 +38,14 @@
   <exec_depend>example-robot-data</exec_depend>
   <!-- rosbags is not packaged for Debian/Ubuntu; this key installs it with pip -->
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- ruckig (the online trajectory generator of the streamed targets and the path of poses)
+       has no rosdep key for its Python module (the ROS package ruckig is the C++ library
+       only): pip install ruckig==0.19.4 (requirements.txt) -->
   <!-- numba is optional (rosdep key python3-numba): it compiles the controller tick (about
        25 us per tick; without it numpy, about 150 us, well inside the 4 ms period). Tested
        with numba 0.68.1 from PyPI, not with the distribution's: pip install numba==0.68.1 -->
+  <!-- dask[distributed] is optional, no rosdep key declared: only the `sweep` tool runs on it
+       (docs/tuning.md). Tested with 2026.11.0 from PyPI: pip install "dask[distributed]==2026.11.0" -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-colcon-common-extensions</test_depend>

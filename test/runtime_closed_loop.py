@@ -19,7 +19,7 @@ from ddarm_idic.core.kinematics import end_effector_position
 from ddarm_idic.core.reference import SampledReference
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime
 from ddarm_idic.runtime.gain_staging import GainStaging
-from ddarm_idic.runtime.parameters import controller_parameters
+from ddarm_idic.contract.controller import controller_parameters
 
 PERIOD_NS = 4_000_000  # 250 Hz
 SUBSTEPS = 100  # 25 kHz

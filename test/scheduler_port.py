@@ -18,7 +18,7 @@ import numpy as np
 from ddarm_idic.core.model import load_arm_model
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime
 from ddarm_idic.runtime.gain_staging import GainStaging
-from ddarm_idic.runtime.parameters import controller_parameters
+from ddarm_idic.contract.controller import controller_parameters
 from ddarm_idic.runtime.scheduler import make_scheduler
 
 JOINTS = ["joint1", "joint2", "joint3"]

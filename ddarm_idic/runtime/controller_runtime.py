@@ -26,7 +26,7 @@ from .control_loop import ControlLoop
 from .gain_staging import GainStaging, PayloadRamp, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
-from .parameters import law_in_effect, reachable_laws
+from .law_choice import law_in_effect, reachable_laws
 from .reference_joiner import ReferenceJoiner, describe
 from .safe_command import SafeCommand
 from .state_intake import JointStateIntake, StatePeriod
@@ -56,7 +56,7 @@ class LawUnavailable(ValueError):
 class ControllerRuntime:
     """The pieces and the mode-independent rules (see the module docstring).
 
-    ``values``: the declared parameter values by name (runtime/parameters.py), ``order``: the
+    ``values``: the declared parameter values by name (contract/controller.py), ``order``: the
     model index of each of ``joints``, ``law``: the law in effect.
     """
 

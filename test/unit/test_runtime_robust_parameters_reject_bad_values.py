@@ -1,4 +1,4 @@
-"""The checks of the controller's new parameters (runtime/parameters.py; the node rejects a value
+"""The checks of the controller's new parameters (contract/controller.py; the node rejects a value
 when its check gives a reason, docs/faults.md): payload_mass in [0, 1000] kg; payload_com 3
 finite values within +-10 m; payload_inertia 6 finite values of a positive semi-definite matrix
 that satisfies the triangle inequality; payload_ramp_time in [0, 60] s; singular_threshold in
@@ -10,7 +10,7 @@ import math
 import pytest
 
 from ddarm_idic.core.model import load_arm_model
-from ddarm_idic.runtime.parameters import controller_parameters
+from ddarm_idic.contract.controller import controller_parameters
 
 BAD = {
     "payload_mass": [-1.0, 1001.0, math.nan, math.inf, True, "1.5"],
