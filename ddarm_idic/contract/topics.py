@@ -109,6 +109,13 @@ REFERENCE = Topic("/idic/reference", "trajectory_msgs/msg/MultiDOFJointTrajector
 #: a path of poses for the trajectory node's ~/path (from anyone; VOLATILE: any publisher matches)
 TRAJECTORY_PATH = Topic("/trajectory/path", "nav_msgs/msg/Path", NEWEST_QOS, "user",
                         private="~/path")
+#: the controller's streamed targets and force reference (from anyone; only the newest counts)
+TARGET_POSE = Topic("/idic_controller/target_pose", "geometry_msgs/msg/PoseStamped", NEWEST_QOS,
+                    "user", private="~/target_pose")
+TARGET_TWIST = Topic("/idic_controller/target_twist", "geometry_msgs/msg/TwistStamped",
+                     NEWEST_QOS, "user", private="~/target_twist")
+WRENCH_REFERENCE = Topic("/idic_controller/wrench_reference", "geometry_msgs/msg/WrenchStamped",
+                         NEWEST_QOS, "user", private="~/wrench_reference")
 #: relative, as robot_state_publisher's
 ROBOT_DESCRIPTION = Topic("robot_description", "std_msgs/msg/String", LATCHED_QOS,
                           "robot_state_publisher")
@@ -119,7 +126,7 @@ BROADCASTER_WRENCH = Topic("/force_torque_sensor_broadcaster/wrench",
 TOPICS = (JOINT_STATES, WRENCH, CLOCK, DRIVER_RATE_STATES, DRIVER_RATE_WRENCH, COMMANDS,
           COMMAND, TASK_ERROR, ORIENTATION_ERROR, NULL_VELOCITY, NULL_VELOCITY_REFERENCE,
           MANIPULABILITY, CONTACT_FORCE, CONTROLLER_STATUS, REFERENCE, TRAJECTORY_PATH,
-          ROBOT_DESCRIPTION, BROADCASTER_WRENCH)
+          TARGET_POSE, TARGET_TWIST, WRENCH_REFERENCE, ROBOT_DESCRIPTION, BROADCASTER_WRENCH)
 BY_NAME = {topic.name: topic for topic in TOPICS}
 
 #: The simulator's publishers, by their interface names.

@@ -23,14 +23,17 @@ from ddarm_idic.core.payload import Payload, PayloadCarrier
 from . import watchdog as W
 from .command_shaper import CommandShaper
 from .control_loop import ControlLoop
-from .gain_staging import GainStaging, PayloadRamp, gain_matrix, gains_with
+from .gain_staging import GainRamp, GainStaging, PayloadRamp, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
+from .force_reference import ForceReference
 from .law_choice import law_in_effect, reachable_laws
 from .reference_joiner import ReferenceJoiner, describe
+from .reference_source import describe_stream_event, describe_switch
 from .safe_command import SafeCommand
 from .state_intake import JointStateIntake, StatePeriod
 from .statistics import TickStatistics
+from .target_stream import StreamLimits, TargetStream
 from .task_targets import joiner_dimension
 from .wrench_intake import WrenchIntake
 
@@ -40,8 +43,17 @@ LOG_INTERVAL = 1.0
 SLOW_TICK = 0.05
 #: Parameters that change the impedance gains.
 GAIN_NAMES = frozenset({"alpha", "Bd", "Kd", "beta_N", "kappa"})
-#: Parameters of the payload (ramped to over payload_ramp_time).
+#: The streamed target's limit parameters and the StreamLimits field of each.
+STREAM_LIMITS = {"target_max_velocity": "velocity", "target_max_acceleration": "acceleration",
+                 "target_max_jerk": "jerk"}
+#: Parameters of the payload (ramped to like the gains, over gain_ramp_time).
 PAYLOAD_NAMES = frozenset({"payload_mass", "payload_com", "payload_inertia"})
+
+
+def stream_limits(values: dict, base: StreamLimits = StreamLimits()) -> StreamLimits:
+    """``base`` with the target_max_* values among ``values`` (pairs: translation, rotation)."""
+    return StreamLimits(**{field: tuple(float(v) for v in values.get(name, getattr(base, field)))
+                           for name, field in STREAM_LIMITS.items()})
 
 
 def _payload(values) -> Payload:
@@ -89,10 +101,15 @@ class ControllerRuntime:
         self.shaper = CommandShaper(order, self.period_ns * 1e-9, v["torque_rate_limit"])
         self.safe = SafeCommand(arm, v["safe_command"], self.model_order(v["hold_damping"]),
                                 self.model_order(v["torque_limits"]))
+        self.ramp = GainRamp(self.controller.gains, round(v["gain_ramp_time"] * 1e9))
+        self.stream = TargetStream(arm.task_axes, stream_limits(v), v["twist_timeout"])
+        self.force_reference = ForceReference(arm, v["base_frame"])
         self.loop = ControlLoop(arm, self.controller, self.joiner, self.shaper, self.safe,
-                                StatePredictor(arm))
+                                StatePredictor(arm), self.ramp, v["impedance_frame"],
+                                self.stream, self.force_reference, v["base_frame"])
+        self.source = self.loop.source
         self.intake = JointStateIntake(joints, order, arm.n)
-        self.payload = PayloadRamp(PayloadCarrier(arm), _payload(v), v["payload_ramp_time"])
+        self.payload = PayloadRamp(PayloadCarrier(arm), _payload(v), self.ramp.ramp_time_ns)
         self.loop.payload = self.payload
         self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"], tool=self.payload,
                                    tool_compensation=v["ft_tool_compensation"])
@@ -147,9 +164,16 @@ class ControllerRuntime:
     def report(self, result, stamp, arrival, latency):
         """What a tick (a :class:`~ddarm_idic.runtime.control_loop.TickResult`) tells the log
         and the statistics; ``arrival``: its state callback (``perf`` clock, s)."""
+        if result.switch is not None:
+            self.logger.info(describe_switch(result.switch))
         if result.event is not None:
             self.stats.joins += result.event.plan is not None
             self.logger.info(describe(result.event))
+        if result.stream_event is not None:
+            self.logger.info(describe_stream_event(result.stream_event, self.stream.twist_timeout))
+        if self.source.tick_rejection is not None:
+            self.log("stream-refused", "error", self.source.tick_rejection)
+            self.source.tick_rejection = None
         if result.failure is not None:
             self.stats.safe_commands += 1
             self.log(result.failure.split()[0], "error",
@@ -190,8 +214,10 @@ class ControllerRuntime:
     def restart(self, why):
         """A new tick sequence (a restarted driver): forget what belonged to the old one."""
         self.logger.info(f"{why}: restarting the tick sequence")
-        self.joiner.resume(after_stale=False)
+        self.source.resume(after_stale=False)
         self.controller.reset()
+        self.ramp.finish(restart=True)
+        self.payload.finish()
         self.latency.reset()
         self.state_period.reset()
         self.shaper.last[:] = 0.0
@@ -209,9 +235,16 @@ class ControllerRuntime:
         staged = self.staging.take()
         if not staged:
             return
-        ctl = self.controller
+        ramp, note = self.ramp, ""
+        if "gain_ramp_time" in staged:  # first: it times a gain or payload change set with it
+            ramp.ramp_time_ns = self.payload.ramp_time_ns = round(staged["gain_ramp_time"] * 1e9)
         if staged.keys() & GAIN_NAMES:
-            ctl.gains = gains_with(ctl.gains, staged, self.arm.m)
+            if ramp.ramp_time_ns > 0:
+                note = (f" (gains ramped over {ramp.ramp_time_ns * 1e-9:g} s"
+                        + (", from the gains of the ramp in progress)" if ramp.ramping else ")"))
+            ramp.set_target(gains_with(ramp.target, staged, self.arm.m))
+        if staged.keys() & STREAM_LIMITS.keys():  # validated: from the next plan, no jump
+            self.stream.set_limits(stream_limits(staged, self.stream.limits))
         setters = {
             "weighting": self._set_weighting,
             "torque_limits": self._set_torque_limits,
@@ -230,21 +263,23 @@ class ControllerRuntime:
             "ft_sign": self.wrench.set_sign,
             "ft_bias": self.wrench.set_bias,
             "ft_tool_compensation": lambda v: setattr(self.wrench, "tool_compensation", v),
-            "singular_threshold": lambda v: setattr(ctl, "singular_threshold", v),
-            "null_speed_limit": lambda v: setattr(ctl, "null_speed_limit", v),
-            "null_ramp_time": lambda v: setattr(ctl, "null_ramp_time", v),
-            "payload_ramp_time": lambda v: setattr(self.payload, "ramp_time", v),
+            "singular_threshold": lambda v: setattr(self.controller, "singular_threshold", v),
+            "null_speed_limit": lambda v: setattr(self.controller, "null_speed_limit", v),
+            "null_ramp_time": lambda v: setattr(self.controller, "null_ramp_time", v),
+            "twist_timeout": self.stream.set_twist_timeout,
         }
         if staged.keys() & PAYLOAD_NAMES:  # the three together: the new target, ramped to
             target = self.payload.target
             self.payload.change(_payload({
                 "payload_mass": target.mass, "payload_com": target.com,
                 "payload_inertia": target.inertia, **staged}))
+            if self.payload.ramping:
+                note += f" (payload ramped over {self.payload.ramp_time_ns * 1e-9:g} s)"
         for name, value in staged.items():
             if name in setters:
                 setters[name](value)
         self.update_wrench_age()
-        self.logger.info(f"applied {sorted(staged)}")
+        self.logger.info(f"applied {sorted(staged)}{note}")
 
     def warn_weighting_deprecated(self, weighting):
         law = law_in_effect(self.controller_law, weighting)[0]

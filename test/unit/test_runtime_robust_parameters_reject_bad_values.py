@@ -1,7 +1,7 @@
 """The checks of the controller's new parameters (contract/controller.py; the node rejects a value
 when its check gives a reason, docs/faults.md): payload_mass in [0, 1000] kg; payload_com 3
 finite values within +-10 m; payload_inertia 6 finite values of a positive semi-definite matrix
-that satisfies the triangle inequality; payload_ramp_time in [0, 60] s; singular_threshold in
+that satisfies the triangle inequality; singular_threshold in
 [0, 10]; null_speed_limit in [0, 100] rad/s; null_ramp_time in [0, 60] s; each with the reason.
 The defaults (all off) pass, and a good tool passes."""
 
@@ -19,7 +19,6 @@ BAD = {
     "payload_inertia": [[0.0] * 5, [-0.01, 0.01, 0.01, 0.0, 0.0, 0.0],
                         [0.01, 0.01, 0.05, 0.0, 0.0, 0.0], [0.01, 0.01, 0.01, 0.02, 0.0, 0.0],
                         [math.nan] + [0.0] * 5, [2000.0] * 3 + [0.0] * 3],
-    "payload_ramp_time": [-0.1, 61.0, math.nan],
     "singular_threshold": [-0.01, 11.0, math.inf],
     "null_speed_limit": [-1.0, 101.0, math.nan],
     "null_ramp_time": [-1.0, 61.0, math.inf],
@@ -29,7 +28,6 @@ GOOD = {
     "payload_com": [[0.0, 0.0, 0.05], [-10.0, 10.0, 0.0]],
     "payload_inertia": [[0.0] * 6, [0.0019, 0.0019, 0.0012, 0.0, 0.0, 0.0],
                         [0.01, 0.01, 0.02, 0.0, 0.0, 0.0]],
-    "payload_ramp_time": [0.0, 60.0],
     "singular_threshold": [0.0, 0.2],
     "null_speed_limit": [0.0, 2.0],
     "null_ramp_time": [0.0, 1.0],
