@@ -119,7 +119,8 @@ class PayloadCarrier:
 
 
 def with_payload(arm: ArmModel, payload: Payload) -> ArmModel:
-    """A copy of ``arm`` (own model and data) carrying ``payload``: a plant with a tool."""
+    """A copy of ``arm`` (own model and data) carrying ``payload``: a plant with a tool.  The
+    model is copied as it is: a payload a PayloadCarrier put on ``arm`` is in the copy too."""
     copy = ArmModel(
         model=arm.model.copy(), data=None, ee_frame_id=arm.ee_frame_id, task_axes=arm.task_axes,
         joint_names=arm.joint_names, effort_limits=arm.effort_limits, base_frame=arm.base_frame,
