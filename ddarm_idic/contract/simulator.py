@@ -8,6 +8,7 @@ Table: docs/nodes.md (generated).
 from __future__ import annotations
 
 from ddarm_idic.core.objectives import OBJECTIVES
+from ddarm_idic.core.payload import MAX_PAYLOAD_MASS, payload_problem
 from ddarm_idic.core.simulation import INTEGRATORS
 
 from . import topics as T
@@ -102,6 +103,15 @@ def simulator_parameters(arm) -> list:
           published_topics_check, True, type="string_array"),
         S("wrench_frame", "ee_link", "frame /ft_sensor/wrench is expressed in (the force acts at "
           "the ee_frame origin)", frame_check, True),
+        S("payload_mass", 0.0, "kg of a tool the simulated arm carries on its end-effector "
+          "(unknown to the controller unless declared there too); the F/T wrench then includes "
+          "the force that holds and accelerates it, m (a_c - g)",
+          lambda v: payload_problem(v, (0.0,) * 3, (0.0,) * 6), True, (0.0, MAX_PAYLOAD_MASS)),
+        S("payload_com", [0.0, 0.0, 0.0], "its centre of mass (m, end-effector frame)",
+          lambda v: payload_problem(0.0, v, (0.0,) * 6), True),
+        S("payload_inertia", [0.0] * 6, "its inertia about the centre of mass (kg m^2, "
+          "end-effector axes: ixx iyy izz ixy ixz iyz; positive semi-definite, triangle "
+          "inequality)", lambda v: payload_problem(0.0, (0.0,) * 3, v), True),
     ]
 
 

@@ -40,6 +40,7 @@ from .kinematics import end_effector_pose, jacobian
 from .laws import DEFAULT_LAW, ImpedanceGains, TaskReference
 from .model import ArmModel, with_inertia_changes
 from .objectives.manipulability import manipulability
+from .payload import Payload, with_payload
 from .task import task_error
 from .simulation import ArmSimulator
 from .trajectory import CirclePath, SpatialCircle
@@ -74,6 +75,13 @@ class ScenarioConfig:
     # the plant, unknown to the controller: link inertias scaled, a point mass at the TCP (kg)
     link_mass_scale: float = 1.0
     payload_mass: float = 0.0
+    # robust options of the controller (IdicController; 0: off) and a tool (core.payload):
+    # declared to the controller's model, and carried by the simulated arm (its plant)
+    singular_threshold: float = 0.0
+    null_ramp_time: float = 0.0
+    null_speed_limit: float = 0.0
+    payload: Payload | None = None
+    plant_payload: Payload | None = None
 
     def controller_law(self) -> str | None:
         """The ``law`` argument of the controller (None: let ``weighting`` choose)."""
@@ -220,12 +228,17 @@ def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None,
     plant = arm
     if config.link_mass_scale != 1.0 or config.payload_mass != 0.0:
         plant = with_inertia_changes(arm, config.link_mass_scale, config.payload_mass)
-    sim = ArmSimulator(plant, config.wall, q0, dt=config.dt, integrator=config.integrator)
+    sim = ArmSimulator(plant, config.wall, q0, dt=config.dt, integrator=config.integrator,
+                       payload=config.plant_payload)
+    if config.payload is not None:
+        arm = with_payload(arm, config.payload)  # the controller's own copy of the model
     limits = config.torque_limits
     controller = IdicController(
         arm, config.gains, config.weighting, law=config.controller_law(),
         basis=config.basis, objective=config.objective,
         torque_limits=None if limits is None else np.asarray(limits, dtype=float),
+        singular_threshold=config.singular_threshold, null_ramp_time=config.null_ramp_time,
+        null_speed_limit=config.null_speed_limit, control_period=config.control_period,
     )
     if config.delay_steps > 0 or horizon > 0.0:
         return _run_with_driver(arm, config, q0, sim, controller, predictor)

@@ -23,6 +23,7 @@ from ddarm_idic.contract import topics as T
 from ddarm_idic.contract.model import joint_order
 from ddarm_idic.contract.simulator import NODE_NAME, simulator_cross_check, simulator_parameters
 from ddarm_idic.core.kinematics import end_effector_position
+from ddarm_idic.core.payload import Payload
 from ddarm_idic.core.simulation import ArmSimulator
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros import qos as Q
@@ -71,8 +72,10 @@ class SimulatorNode(Node):
         except StartPoseError as exc:
             raise P.StartupError(str(exc)) from None
         self.get_logger().info(f"model: {model_text(arm)}")
+        payload = Payload(values["payload_mass"], tuple(values["payload_com"]),
+                          tuple(values["payload_inertia"]))
         self.sim = ArmSimulator(arm, self.wall, q0, dt=self.dt_ns * 1e-9,
-                                integrator=values["integrator"])
+                                integrator=values["integrator"], payload=payload)
         self.sim.set_torque(np.zeros(arm.n))
 
         self._zero_torque = np.zeros(arm.n)

@@ -21,6 +21,9 @@ Decides nothing itself; it runs the pieces in order (what the node's ``_tick`` d
    (:class:`~ddarm_idic.runtime.safe_command.SafeCommand`) at an exact singularity
    or for a non-finite torque.
 
+Before 1., a payload ramp (``payload``, :class:`~.gain_staging.PayloadRamp`) puts the payload
+of the tick's time on the model.
+
 Also the published task error: e = x_d(t) - x(q) of the *measured* state at its own
 time t (with h > 0 the controller's own e is that of the predicted state).
 
@@ -73,6 +76,7 @@ class ControlLoop:
             base_frame)
         self.force_reference = (force_reference if force_reference is not None
                                 else ForceReference(arm, base_frame))
+        self.payload = None  # a PayloadRamp, applied at each tick's time
         self._model_order = np.argsort(shaper.order)  # tau_model = command[_model_order]
 
     def previous_torque(self) -> np.ndarray:
@@ -80,6 +84,8 @@ class ControlLoop:
         return self.shaper.last[self._model_order]
 
     def tick(self, q, dq, f, t_ns: int, horizon_ns: int = 0) -> TickResult:
+        if self.payload is not None:
+            self.payload.apply(t_ns)
         if horizon_ns > 0:
             qp, dqp = self.predictor.predict(q, dq, self.previous_torque(), f, horizon_ns * 1e-9)
         else:
