@@ -60,11 +60,13 @@ def supports_chain_formula(model) -> bool:
 @functools.lru_cache(maxsize=32)
 def _partials_indices(n, axes):
     """Index arrays of the numpy version: min(i, j), max(i, j) and, for each task axis c,
-    the rows of omega_c1, omega_c2, v_c1, v_c2 in J6 ((omega x v)_c = omega_c1 v_c2 - omega_c2 v_c1)."""
+    the rows of omega_c1, omega_c2, v_c1, v_c2 in J6
+    ((omega x v)_c = omega_c1 v_c2 - omega_c2 v_c1)."""
     joints = np.arange(n)
     c = np.array(axes)[:, None, None]
     c1, c2 = (c + 1) % 3, (c + 2) % 3
-    return np.minimum.outer(joints, joints), np.maximum.outer(joints, joints), 3 + c1, 3 + c2, c1, c2
+    return (np.minimum.outer(joints, joints), np.maximum.outer(joints, joints),
+            3 + c1, 3 + c2, c1, c2)
 
 
 def _task_jacobian_partials_numpy(J6, axes):
@@ -111,7 +113,8 @@ def _task_jacobian_rate_numpy(J6, dq, axes):
 
 @kernel(_task_jacobian_rate_numpy)
 def task_jacobian_rate(J6, dq, axes):
-    """J' along q' (m x n, task rows): v'_j = (sum_{k<=j} q'_k omega_k) x v_j + omega_j x sum_{k>j} q'_k v_k
+    """J' along q' (m x n, task rows):
+    v'_j = (sum_{k<=j} q'_k omega_k) x v_j + omega_j x sum_{k>j} q'_k v_k
     for a linear row, omega'_j = (sum_{k<=j} q'_k omega_k) x omega_j for an angular row."""
     n = J6.shape[1]
     m = axes.shape[0]

@@ -74,7 +74,8 @@ class ContactPlane:
         normal = np.asarray(self.normal, dtype=float)
         if point.shape != (3,) or not np.all(np.isfinite(point)):
             raise ValueError(f"contact plane point must be three finite numbers, got {self.point}")
-        if normal.shape != (3,) or not np.all(np.isfinite(normal)) or not np.isclose(np.linalg.norm(normal), 1.0):
+        if (normal.shape != (3,) or not np.all(np.isfinite(normal))
+                or not np.isclose(np.linalg.norm(normal), 1.0)):
             raise ValueError(f"contact plane normal must be a unit 3-vector, got {self.normal}")
         if not (np.isfinite(self.stiffness) and self.stiffness >= 0.0):
             raise ValueError(f"contact stiffness must be >= 0, got {self.stiffness}")
@@ -85,7 +86,8 @@ class ContactPlane:
     def through(cls, point, normal, stiffness: float = 200_000.0) -> "ContactPlane":
         """The plane through ``point`` with the direction ``normal`` (normalised here)."""
         normal = np.asarray(normal, dtype=float)
-        return cls(tuple(map(float, point)), tuple(map(float, normal / np.linalg.norm(normal))), float(stiffness))
+        return cls(tuple(map(float, point)), tuple(map(float, normal / np.linalg.norm(normal))),
+                   float(stiffness))
 
     def penetration(self, p: np.ndarray) -> float:
         """How far p is beyond the plane along the normal (0 when free)."""

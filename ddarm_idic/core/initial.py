@@ -17,7 +17,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import end_effector_pose, end_effector_position, jacobian, jacobian_partial_derivatives
+from .kinematics import (
+    end_effector_pose,
+    end_effector_position,
+    jacobian,
+    jacobian_partial_derivatives,
+)
 from .model import ArmModel
 from .objectives import objective_gradient
 from .objectives.manipulability import manipulability_gradient_from

@@ -57,15 +57,18 @@ def _warm_up_panda():
             return
         q = np.array(PANDA_READY)
         p, R = end_effector_pose(arm, q)
-        reference = TaskReference(p, np.zeros(arm.m), np.zeros(arm.m), R if arm.has_orientation else None)
+        reference = TaskReference(p, np.zeros(arm.m), np.zeros(arm.m),
+                                  R if arm.has_orientation else None)
         for objective in ("manipulability", "joint_centre"):
-            controller = IdicController(arm, panda_gains(arm.task_axes), basis="weighted", objective=objective)
+            controller = IdicController(arm, panda_gains(arm.task_axes), basis="weighted",
+                                        objective=objective)
             controller.compute(q, np.full(arm.n, 0.1), np.zeros(arm.m), reference)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--urdf", default=None, help="URDF of the arm (default: config/ddarm2.urdf)")
+    parser.add_argument("--urdf", default=None,
+                        help="URDF of the arm (default: config/ddarm2.urdf)")
     args = parser.parse_args(argv)
     seconds = warm_up(args.urdf)
     state = "compiled or loaded from cache" if JIT_ENABLED else "numba not in use: numpy path"

@@ -79,8 +79,11 @@ def frame_rotation(arm: ArmModel, q: np.ndarray, frame_id: int) -> np.ndarray:
     return arm.data.oMf[frame_id].rotation.copy()
 
 
-def force_in_task_axes(arm: ArmModel, q: np.ndarray, frame_id: int, force: np.ndarray) -> np.ndarray:
-    """A force measured in frame ``frame_id`` (3-vector), as the m task components in the base frame.
+def force_in_task_axes(
+    arm: ArmModel, q: np.ndarray, frame_id: int, force: np.ndarray
+) -> np.ndarray:
+    """A force measured in frame ``frame_id`` (3-vector), as the m task components in the base
+    frame.
 
     f_base = R_base_frame(q) f_frame; the task rows of the wrench (f_base; 0) at the
     end-effector origin (a point contact there: no moment) are what eq. (28) uses as f.

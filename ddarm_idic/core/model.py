@@ -105,7 +105,8 @@ class ArmModel:
 
 
 def package_share_directory() -> Path:
-    """Where ``config/`` and ``launch/`` live: the ament share folder when installed, else the source tree."""
+    """Where ``config/`` and ``launch/`` live: the ament share folder when installed, else the
+    source tree."""
     try:
         from ament_index_python.packages import get_package_share_directory
 
@@ -114,7 +115,8 @@ def package_share_directory() -> Path:
         pass
     here = Path(__file__).resolve()
     candidates = [Path(sys.prefix) / "share" / PACKAGE_NAME]
-    # colcon install without a sourced workspace: <prefix>/lib/pythonX.Y/site-packages/ddarm_idic/core
+    # colcon install without a sourced workspace:
+    # <prefix>/lib/pythonX.Y/site-packages/ddarm_idic/core
     candidates += [parent / "share" / PACKAGE_NAME for parent in here.parents]
     for candidate in candidates:
         if (candidate / "config" / "ddarm2.urdf").is_file():

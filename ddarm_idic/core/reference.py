@@ -107,7 +107,8 @@ class SampledReference:
             (
                 (1.0, u, u2, u3, u3 * u, u3 * u2),
                 (0.0, 1.0 / h, 2.0 * u / h, 3.0 * u2 / h, 4.0 * u3 / h, 5.0 * u3 * u / h),
-                (0.0, 0.0, 2.0 / (h * h), 6.0 * u / (h * h), 12.0 * u2 / (h * h), 20.0 * u3 / (h * h)),
+                (0.0, 0.0, 2.0 / (h * h), 6.0 * u / (h * h), 12.0 * u2 / (h * h),
+                 20.0 * u3 / (h * h)),
             )
         )
         x, dx, ddx = powers @ self._coefficients[i]

@@ -43,7 +43,8 @@ def example_robot_data_dir() -> Path:
         pass
     for entry in sys.path:
         if entry:
-            candidates.append(Path(entry) / "cmeel.prefix" / "share" / EXAMPLE_ROBOT_DATA / "robots")
+            candidates.append(
+                Path(entry) / "cmeel.prefix" / "share" / EXAMPLE_ROBOT_DATA / "robots")
     for candidate in candidates:
         if (candidate / PANDA_URDF).is_file():
             return candidate

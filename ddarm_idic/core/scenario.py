@@ -199,7 +199,8 @@ def initial_joint_positions(arm: ArmModel, config: ScenarioConfig) -> np.ndarray
             raise ValueError(f"initial joint positions must have {arm.n} values, got {q0.shape}")
         return q0
     path = config.path
-    if isinstance(path, CirclePath) and config.initial_seed is None and config.objective == "manipulability":
+    if (isinstance(path, CirclePath) and config.initial_seed is None
+            and config.objective == "manipulability"):
         return initial_configuration(arm, x0=path.start, kappa=config.gains.kappa)  # the paper's
     start = task_reference(arm, path, 0.0)
     return initial_configuration(
@@ -260,9 +261,11 @@ def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None,
         reference = task_reference(arm, config.path, t)
         out = controller.compute(sim.q, sim.dq, sim.force, reference)
         for key, value in (
-            ("t", t), ("q", sim.q), ("dq", sim.dq), ("x", out.x), ("dx", out.dx), ("x_d", reference.x),
+            ("t", t), ("q", sim.q), ("dq", sim.dq), ("x", out.x), ("dx", out.dx),
+            ("x_d", reference.x),
             ("dx_d", reference.dx), ("dx_N", out.dx_N), ("dx_Nd", out.dx_Nd),
-            ("manipulability", out.manipulability), ("tau", out.tau), ("f", sim.force), ("e", out.e),
+            ("manipulability", out.manipulability), ("tau", out.tau), ("f", sim.force),
+            ("e", out.e),
         ):
             rec[key][k] = value
         sim.set_torque(out.tau)
@@ -361,7 +364,8 @@ def panda_gains(task_rows) -> ImpedanceGains:
     rows = np.asarray(task_rows)
     stiffness = [900.0 if row < 3 else PANDA_ORIENTATION_STIFFNESS[row - 3] for row in rows]
     damping = [60.0 if row < 3 else PANDA_ORIENTATION_DAMPING[row - 3] for row in rows]
-    return ImpedanceGains(alpha=0.8, Bd=np.diag(damping), Kd=np.diag(stiffness), beta_N=20.0, kappa=100.0)
+    return ImpedanceGains(alpha=0.8, Bd=np.diag(damping), Kd=np.diag(stiffness), beta_N=20.0,
+                          kappa=100.0)
 
 
 def panda_path() -> SpatialCircle:
@@ -382,7 +386,9 @@ def panda_table(stiffness: float = 200_000.0) -> ContactPlane:
                         stiffness=stiffness)
 
 
-def panda_scenario(arm: ArmModel, objective: str = "manipulability", wall: bool = True) -> ScenarioConfig:
+def panda_scenario(
+    arm: ArmModel, objective: str = "manipulability", wall: bool = True
+) -> ScenarioConfig:
     """The Panda analogue of the paper's scenario for ``arm`` (from
     ``robots.load_named_arm("panda", task)``): 250 Hz control, 25 kHz integration, 6 s
     circle, table contact; V orthonormal in the inertia (``basis="weighted"``); the initial

@@ -100,7 +100,8 @@ def jit(function):
 
 
 def kernel(numpy_version):
-    """Decorator for a helper written as loops: compiled loops with numba, else ``numpy_version``."""
+    """Decorator for a helper written as loops: compiled loops with numba, else
+    ``numpy_version``."""
 
     def choose(loops):
         compiled = loops if _numba is None else _compile(loops)
@@ -186,7 +187,8 @@ def plus_transpose(A):
 # ------------------------------------------------- symmetric positive definite
 @kernel(np.linalg.cholesky)
 def cholesky(A):
-    """Lower-triangular L with A = L L^T; LinAlgError if A is not (numerically) positive definite."""
+    """Lower-triangular L with A = L L^T; LinAlgError if A is not (numerically) positive
+    definite."""
     n = A.shape[0]
     L = np.zeros((n, n))
     for j in range(n):

@@ -88,7 +88,8 @@ def orientation_error_rate(R_d, R, omega_d, omega) -> np.ndarray:
     """d/dt log(R_d R^T) for R_d' = [omega_d]x R_d, R' = [omega]x R (base-frame angular velocities).
 
     With E = R_d R^T, E' = [omega_d - E omega]x E; a base-frame perturbation exp([d]x) E =
-    E exp([E^T d]x), so d/dt log E = Jlog(E) E^T (omega_d - E omega) = Jlog(E) (E^T omega_d - omega),
+    E exp([E^T d]x), so
+    d/dt log E = Jlog(E) E^T (omega_d - E omega) = Jlog(E) (E^T omega_d - omega),
     Jlog = Pinocchio's Jlog3 (derivative of log(E exp([v]x)) in v).  At E = I it is omega_d - omega.
     """
     E = R_d @ R.T

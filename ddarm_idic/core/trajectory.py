@@ -138,17 +138,20 @@ class SpatialCircle:
             raise ValueError("zero_direction must not be parallel to the normal")
         u = u / np.linalg.norm(u)
         R0 = _rotation(self.orientation, "orientation")
-        R1 = R0 if self.end_orientation is None else _rotation(self.end_orientation, "end_orientation")
+        R1 = (R0 if self.end_orientation is None
+              else _rotation(self.end_orientation, "end_orientation"))
         for name, value in (
             ("_c", center), ("_n", normal), ("_u", u), ("_w", np.cross(normal, u)), ("_R0", R0),
-            ("_phi", np.zeros(3) if self.end_orientation is None else np.asarray(pin.log3(R1 @ R0.T), dtype=float)),
+            ("_phi", np.zeros(3) if self.end_orientation is None
+             else np.asarray(pin.log3(R1 @ R0.T), dtype=float)),
         ):
             object.__setattr__(self, name, value)
 
     def _angle(self, t):
         s, ds, dds = quintic_rest_to_rest(t / self.duration)
         sweep = 2.0 * np.pi * self.direction
-        return s, ds, dds, self.start_angle + sweep * s, sweep * ds / self.duration, sweep * dds / self.duration**2
+        return (s, ds, dds, self.start_angle + sweep * s, sweep * ds / self.duration,
+                sweep * dds / self.duration**2)
 
     def sample(self, t: float):
         """(p_d, p_d', p_d'') at time t since the start, 3-vectors in the base frame."""
