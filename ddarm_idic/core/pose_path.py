@@ -26,7 +26,7 @@ class PathError(ValueError):
     """The poses or limits cannot form a path (the message says which and why)."""
 
 
-def _vector(value, size, what):
+def finite_vector(value, size, what):
     """(array, None) of ``size`` finite numbers, or (None, reason)."""
     try:
         arr = np.array(value, dtype=float).reshape(-1)
@@ -43,7 +43,7 @@ def _vector(value, size, what):
 def quaternion_rotation(quaternion, tolerance: float = UNIT_TOLERANCE):
     """(R, None) of a quaternion x, y, z, w with | |q| - 1 | <= tolerance (normalised), or
     (None, reason)."""
-    q, why = _vector(quaternion, 4, "quaternion (x, y, z, w)")
+    q, why = finite_vector(quaternion, 4, "quaternion (x, y, z, w)")
     if why:
         return None, why
     norm = math.hypot(*q)
@@ -108,7 +108,7 @@ class PosePath:
                 position, quaternion = pose
             except (TypeError, ValueError):
                 raise PathError(f"pose {i} is not (position, quaternion)") from None
-            p, why = _vector(position, 3, "position")
+            p, why = finite_vector(position, 3, "position")
             if why:
                 raise PathError(f"pose {i}: {why}")
             R, why = quaternion_rotation(quaternion)

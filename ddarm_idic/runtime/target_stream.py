@@ -22,7 +22,12 @@ from ruckig import (
 )
 
 from ddarm_idic.core.laws import TaskReference
-from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair, quaternion_rotation
+from ddarm_idic.core.pose_path import (
+    LIMIT_RANGES,
+    check_limit_pair,
+    finite_vector,
+    quaternion_rotation,
+)
 from ddarm_idic.core.task import task_rows
 
 from .pose_reference import angular_rates
@@ -62,20 +67,6 @@ def check_limits(limits: StreamLimits) -> str | None:
         if why:
             return why
     return None
-
-
-def _vector(value, size, what):
-    """(array, None) of ``size`` finite numbers, or (None, reason)."""
-    try:
-        arr = np.array(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        return None, f"{what} is not {size} numbers"
-    if arr.size != size:
-        return None, f"{what} must have {size} values, got {arr.size}"
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        return None, f"{what}[{int(bad[0])}] is not finite ({arr[bad[0]]})"
-    return arr, None
 
 
 def _time(t_ns):
@@ -208,9 +199,9 @@ class TargetStream:
         angular rates of rows the task does not have are taken as 0."""
         mp = self.mp
         m = len(self.rows)
-        p, why_p = _vector(reference.x, mp, "reference position")
-        dx, why_v = _vector(reference.dx, m, "reference velocity")
-        ddx, why_a = _vector(reference.ddx, m, "reference acceleration")
+        p, why_p = finite_vector(reference.x, mp, "reference position")
+        dx, why_v = finite_vector(reference.dx, m, "reference velocity")
+        ddx, why_a = finite_vector(reference.ddx, m, "reference acceleration")
         t, why_t = _time(t_ns)
         if why_p or why_v or why_a or why_t:
             return why_p or why_v or why_a or why_t
@@ -236,8 +227,8 @@ class TargetStream:
     def set_pose(self, t_ns: int, position, quaternion) -> str | None:
         """A target pose (base frame; quaternion x, y, z, w).  Only what the task reads is
         checked and used: the position rows, and the orientation for orientation rows."""
-        p, why = _vector(position, 3, "target position")
-        q, why_q = _vector(quaternion, 4, "target quaternion (x, y, z, w)")
+        p, why = finite_vector(position, 3, "target position")
+        q, why_q = finite_vector(quaternion, 4, "target quaternion (x, y, z, w)")
         if why or why_q:
             return why or why_q
         R = None
@@ -252,8 +243,8 @@ class TargetStream:
     def set_twist(self, t_ns: int, linear, angular) -> str | None:
         """A target twist (base frame: the end-effector origin's velocity, the angular velocity)
         received at ``t_ns``; followed until no twist came for ``twist_timeout``."""
-        v, why = _vector(linear, 3, "twist linear")
-        w, why_w = _vector(angular, 3, "twist angular")
+        v, why = finite_vector(linear, 3, "twist linear")
+        w, why_w = finite_vector(angular, 3, "twist angular")
         t, why_t = _time(t_ns)
         if why or why_w or why_t:
             return why or why_w or why_t
