@@ -37,6 +37,7 @@ simulator:
 idic_controller:
   ros__parameters:
     use_sim_time: true
+    autostart: true                # configure + activate at start; false: ros2 lifecycle set
     model_source: urdf_path        # urdf_path | robot_description (the topic)
     arm: ""                        # a named arm (ddarm2 | panda) instead of urdf_path
     urdf_path: ""
@@ -68,6 +69,7 @@ idic_controller:
     stale_timeout_min: 0.05        # s, floor of that timeout (on sim time with use_sim_time)
     safe_command: zero_torque      # zero_torque | hold (gravity compensation + joint damping)
     hold_damping: [10.0, 5.0, 1.0] # N m s/rad, joints order, for hold
+    stop_ramp_time: 0.1            # s of the safe command after a deactivate, then none
     join_max_speed: 0.55           # m/s: joining a late, far or new reference
     join_max_acceleration: 3.0     # m/s^2
     join_position_tolerance: 0.001 # m: closer than this (and ...) a new target is taken as is

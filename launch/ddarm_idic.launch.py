@@ -16,12 +16,15 @@ Same start order, gating and shutdown as ``bringup`` (ddarm_idic/cli/bringup.py)
   paused simulator sits at t = 0, so the path starts at start_delay, and the controller,
   ``wait_for_reference``, does not tick before it has the path: its first tick is the t = 0
   state with the path whatever the order of start-up and discovery); realtime: [recorder],
-  trajectory, controller, then the simulator once the controller publishes
-  ``/effort_controller/commands`` (a real-time simulator waits for nobody).  That wait is
-  done by ``launch_gate`` (a short process, ddarm_idic/cli/launch_gate.py); the simulator
-  starts when it exits 0.  With ``record``, the simulator publishes nothing before the
-  recorder is matched on the 25 kHz topics it records (``wait_for_subscribers``): the bag has
-  every step from t = 0.
+  trajectory, controller, then the simulator once the controller's lifecycle state is
+  ``active`` (a real-time simulator waits for nobody).  That wait is done by ``launch_gate``
+  (a short process asking ``/idic_controller/get_state``, ddarm_idic/cli/launch_gate.py); the
+  simulator starts when it exits 0.  The controller is a managed node that configures and
+  activates itself (``autostart``, its default); with ``autostart: false`` in the params
+  file, drive it with ``ros2 lifecycle set /idic_controller configure`` and ``activate``
+  (docs/nodes.md "Lifecycle") and the gate waits for that.  With ``record``, the simulator
+  publishes nothing before the recorder is matched on the 25 kHz topics it records
+  (``wait_for_subscribers``): the bag has every step from t = 0.
 * discovery: every process gets bringup's Fast DDS discovery profile
   (config/fastdds_discovery.xml, as FASTRTPS_DEFAULT_PROFILES_FILE) unless another RMW or a
   profile of the user's is set (ddarm_idic/ros/discovery_profile.py).
@@ -31,8 +34,8 @@ Same start order, gating and shutdown as ``bringup`` (ddarm_idic/cli/bringup.py)
 * signals: SIGINT first; SIGTERM after SIGINT_TIMEOUT_S (the recorder: RECORDER_SIGINT_TIMEOUT_S,
   room for its final drain and closing the bag), SIGKILL after SIGTERM_TIMEOUT_S more.
 
-Topic remaps: add ``(from, to)`` pairs to REMAPPINGS; they apply to the node and, for the
-topics the gates watch, to ``launch_gate --topic``.
+Topic remaps: add ``(from, to)`` pairs to REMAPPINGS; they apply to the node (the gate asks
+the controller node itself, which no topic remap moves).
 """
 
 import os
@@ -76,16 +79,11 @@ SIGTERM_TIMEOUT_S = 1.5
 MATCH_TIMEOUT_S = 30.0
 LAST_MESSAGES_S = 0.3
 
-#: What the gate of each mode waits for, and the node and topic it watches (bringup's
-#: wait_for_controller); lockstep needs none.
+#: What the gate of each mode waits for and the node it watches (bringup's wait_for_controller:
+#: the controller's lifecycle state active); lockstep needs none.
 GATES = {
-    "realtime": ("controller", "idic_controller", "/effort_controller/commands"),
+    "realtime": ("active", "idic_controller"),
 }
-
-
-def remapped(node_name, topic):
-    """The topic name ``node_name`` uses for ``topic`` after REMAPPINGS."""
-    return dict(REMAPPINGS[node_name]).get(topic, topic)
 
 
 def discovery_environment():
@@ -123,10 +121,10 @@ def ros_node(name, parameters):
 
 
 def gate_process(mode):
-    condition, watched_node, topic = GATES[mode]
+    condition, watched_node = GATES[mode]
     return ExecuteProcess(
         cmd=[sys.executable, "-m", "ddarm_idic.cli.launch_gate", condition,
-             "--topic", remapped(watched_node, topic), "--timeout", str(MATCH_TIMEOUT_S)],
+             "--node", f"/{watched_node}", "--timeout", str(MATCH_TIMEOUT_S)],
         name="launch_gate",
         additional_env=discovery_environment(),
         output="screen",

@@ -150,11 +150,12 @@ def make_runtime(logger=None, clock=None, perf=None, **overrides):
                              staging, **clocks)
 
 
-def make(mode="lockstep", sim_time=False, wait_for_reference=False, **overrides):
-    """(scheduler, port, logger, wall clock) of a fresh controller runtime."""
+def make(mode="lockstep", sim_time=False, wait_for_reference=False, active=True, **overrides):
+    """(scheduler, port, logger, wall clock) of a fresh controller runtime (``active=False``:
+    a configured, not yet activated controller)."""
     logger, wall = FakeLogger(), FakeClock()
     runtime = make_runtime(logger, clock=wall, **overrides)
     port = FakePort()
     scheduler = make_scheduler(mode, runtime, port, sim_time, wait_for_reference,
-                               clock=wall)
+                               clock=wall, active=active)
     return scheduler, port, logger, wall

@@ -11,16 +11,18 @@ has every step from t = 0; :mod:`ddarm_idic.cli.recording_gate`):
 
 * ``--mode lockstep`` (default): simulator and controller in lockstep;
   ``--mode realtime``: simulator ``mode:=realtime``, controller ``mode:=realtime``; the
-  controller starts before the simulator, which starts once the controller publishes
-  commands (a real-time simulator does not wait), and ``--duration`` is moved by the
-  path's late start (the trajectory node stamps it from the first /clock it receives).
+  controller starts before the simulator, which starts once the controller's lifecycle state
+  is ``active`` (GetState; a real-time simulator does not wait), and ``--duration`` is moved
+  by the path's late start (the trajectory node stamps it from the first /clock it receives).
+  The controller configures and activates itself (``autostart``, its default).
 * the controller's inputs are remapped to the simulator's control-rate copies of the tick
   state and wrench (:data:`CONTROLLER_REMAPPINGS`): it acts on one state in 100, and
   receiving all 50 000 messages per second of sim time cost it a core; a real driver's
   ``/joint_states`` stays the controller's default input.  In lockstep the simulator starts
   with those copies off (``driver_rate_copies:=false``) and bringup turns them on once the
-  controller logs that it has the reference: its first tick then always has the path (the
-  run does not depend on which of its subscriptions discovery matched first).
+  controller's latched ``~/status`` says it is active and has the reference: its first tick
+  then always has the path (the run does not depend on which of its subscriptions discovery
+  matched first).
 * ``--duration S``: the simulator stops after S s of sim time (``-p duration:=S``);
   when it exits, the other nodes are stopped.
 * Ctrl-C / SIGTERM / SIGHUP are forwarded: every child gets SIGINT, then SIGTERM,
@@ -66,8 +68,9 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 CLEAN_CODES = {0, -signal.SIGINT, -signal.SIGTERM, 128 + signal.SIGINT, 128 + signal.SIGTERM}
 SUMMARY_RE = re.compile(r"\[simulator\]: summary (.*)$")
 NS = 1_000_000_000
-#: The controller's log line when it has taken a reference (runtime.scheduler, on_reference).
-CONTROLLER_HAS_REFERENCE = "[idic_controller]: reference: "
+#: The controller's latched status (runtime.status.LifecycleStatus): lifecycle state, reference.
+CONTROLLER_STATUS = "/idic_controller/status"
+CONTROLLER_NODE = "/idic_controller"
 #: The simulated setup's remaps of the controller's inputs (from, to): the simulator's
 #: control-rate copies (ddarm_idic.nodes.simulator.DRIVER_RATE_*_TOPIC); the launch file's
 #: REMAPPINGS repeat them.
@@ -113,12 +116,10 @@ def parse_summary(line: str):
 class Child:
     """One node process in its own process group."""
 
-    def __init__(self, name, cmd, env, capture=False, watch=None):
+    def __init__(self, name, cmd, env, capture=False):
         self.name = name
         self.cmd = cmd
         self.capture = capture
-        self.watch = watch  # a text whose first appearance in the output sets ``seen``
-        self.seen = threading.Event()
         self.started = time.monotonic()
         self.lines = collections.deque(maxlen=2000)  # the summary is among the last lines
         self.proc = subprocess.Popen(
@@ -140,8 +141,6 @@ class Child:
         for raw in self.proc.stdout:
             line = raw.decode(errors="replace")
             self.lines.append(line)
-            if self.watch is not None and self.watch in line:
-                self.seen.set()
             try:
                 sys.stdout.write(line)
                 sys.stdout.flush()
@@ -287,6 +286,7 @@ class Bringup:
         self.signals = []
         self.simulator = None
         self.controller = None  # lockstep: the controller whose reference opens the copies
+        self.controller_status = {}  # the values of its newest ~/status
         self._copies_on = False
         self._requests = []  # [client, request, future or None, what] parameter sets in flight
         self.env = dict(os.environ)
@@ -344,8 +344,9 @@ class Bringup:
         the simulator sits at t = 0 re-publishing /clock until then and the trajectory node
         stamps the path start at exactly start_delay; the controller (``wait_for_reference``)
         does not tick before it has that reference, and gets no state before bringup turns the
-        simulator's copies on (once the controller logs the reference), so its first tick is
-        the t = 0 state with the path whatever the order of the start-ups and of discovery.
+        simulator's copies on (once its ~/status says active with the reference), so its first
+        tick is the t = 0 state with the path whatever the order of the start-ups and of
+        discovery.
         With ``--record`` the simulator publishes nothing before the recorder is matched
         (``wait_for_subscribers``).  Realtime: the simulator once the controller is up.
         Returns False when a signal or a dead child interrupted the wait.
@@ -362,8 +363,7 @@ class Bringup:
             if name == "simulator" and realtime and not self.wait_for_controller():
                 return False
             gate_copies = name == "idic_controller" and not realtime
-            child = Child(name, cmd, self.env, capture=(name == "simulator" or gate_copies),
-                          watch=CONTROLLER_HAS_REFERENCE if gate_copies else None)
+            child = Child(name, cmd, self.env, capture=(name == "simulator"))
             self.children.append(child)
             if name == "simulator":
                 self.simulator = child
@@ -373,11 +373,15 @@ class Bringup:
         return True
 
     def wait_for_controller(self) -> bool:
-        """Realtime mode: wait until the controller publishes commands (its set-up is done)."""
+        """Realtime mode: wait until the controller's lifecycle state is active (configured,
+        warmed up, commanding)."""
+        from ddarm_idic.ros.lifecycle_state import LifecycleStateWatch
+
+        watch = LifecycleStateWatch(self.node, CONTROLLER_NODE)
         deadline = time.monotonic() + self.args.match_timeout
         while time.monotonic() < deadline:
-            if self.node.count_publishers("/effort_controller/commands") > 0:
-                self.say("controller ready")
+            if watch.poll() == "active":
+                self.say("controller ready (active)")
                 return True
             if self.signals or any(c.poll() is not None for c in self.children):
                 return False
@@ -449,12 +453,24 @@ class Bringup:
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.node.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
                                       self._on_reference, latched)
+        from diagnostic_msgs.msg import DiagnosticStatus
+
+        self.node.create_subscription(DiagnosticStatus, CONTROLLER_STATUS,
+                                      self._on_controller_status, latched)
         # the 250 Hz /idic topics: see ddarm_idic.ros.executors
         self.executor = make_executor()
         self.executor.add_node(self.node)
         from rclpy.task import Future
 
         self._never = Future()
+
+    def _on_controller_status(self, msg):
+        self.controller_status = {kv.key: kv.value for kv in msg.values}
+
+    def controller_has_reference(self) -> bool:
+        """The controller is active and has taken the reference (its ~/status)."""
+        status = self.controller_status
+        return status.get("lifecycle") == "active" and status.get("reference") == "received"
 
     def _on_reference(self, msg):
         first = self.metrics.reference is None
@@ -491,13 +507,13 @@ class Bringup:
                  f"duration {float(self.args.duration):g} -> {duration:.3f} s")
 
     def _open_copies(self):
-        """Lockstep: turn the simulator's control-rate copies on once the controller has the
-        reference (its log line), or after --match-timeout without it."""
+        """Lockstep: turn the simulator's control-rate copies on once the controller is active
+        with the reference (its ~/status), or after --match-timeout without it."""
         c = self.controller
         if self._copies_on or c is None:
             return
         waited = time.monotonic() - c.started
-        if not c.seen.is_set():
+        if not self.controller_has_reference():
             if waited < self.args.match_timeout:
                 return
             self.say(f"the controller reported no reference after {self.args.match_timeout:g} s; "

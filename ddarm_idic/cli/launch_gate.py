@@ -3,9 +3,12 @@
 A launch file starts the gated node when this process exits 0, as ``bringup`` gates its
 start (``ddarm_idic/cli/bringup.py``):
 
-* ``controller`` (realtime; ``launch/ddarm_idic.launch.py`` uses it): until the graph shows a
-  publisher of ``/effort_controller/commands`` (the controller has finished its set-up and
-  warm-up), so that a real-time simulator, which waits for nobody, does not run uncontrolled.
+* ``active`` (realtime; ``launch/ddarm_idic.launch.py`` uses it): until the managed node
+  ``--node`` (default ``/idic_controller``) reports the lifecycle state ``active``
+  (lifecycle_msgs/srv/GetState; it has configured, warmed up and started commanding), so that a
+  real-time simulator, which waits for nobody, does not run uncontrolled.
+* ``controller``: until the graph shows a publisher of ``/effort_controller/commands`` (a
+  controller of another kind; a lifecycle controller has one from its configure on).
 * ``reference``: until a ``/idic/reference`` message is received (RELIABLE + TRANSIENT_LOCAL,
   as the trajectory node publishes it), for a launch file of your own that starts a node once
   the path exists (the package's lockstep start needs none: the controller's
@@ -24,16 +27,21 @@ import sys
 import time
 
 DEFAULT_TOPICS = {"reference": "/idic/reference", "controller": "/effort_controller/commands"}
+DEFAULT_NODE = "/idic_controller"
+CONDITIONS = sorted(DEFAULT_TOPICS) + ["active"]
 POLL_S = 0.05
 
 
 def build_parser():
     parser = argparse.ArgumentParser(prog="launch_gate", description=__doc__.splitlines()[0])
-    parser.add_argument("condition", choices=sorted(DEFAULT_TOPICS),
+    parser.add_argument("condition", choices=CONDITIONS,
                         help="reference: /idic/reference received; controller: a publisher of "
-                             "/effort_controller/commands on the graph")
+                             "/effort_controller/commands on the graph; active: the managed node "
+                             "--node in its lifecycle state active")
     parser.add_argument("--topic", default=None,
                         help="topic to watch (default: the condition's topic of the contract)")
+    parser.add_argument("--node", default=DEFAULT_NODE,
+                        help="active: the managed node to ask (GetState), default %(default)s")
     parser.add_argument("--timeout", type=float, default=30.0,
                         help="s to wait before letting the launch go on anyway (bringup's --match-timeout)")
     return parser
@@ -44,7 +52,13 @@ class Interrupted(Exception):
 
 
 def watcher(node, condition: str, topic: str):
-    """A function that tells whether ``condition`` holds on ``topic`` (set up before waiting)."""
+    """A function that tells whether ``condition`` holds on ``topic`` (``active``: the node's
+    name), set up before waiting."""
+    if condition == "active":
+        from ddarm_idic.ros.lifecycle_state import LifecycleStateWatch
+
+        watch = LifecycleStateWatch(node, topic)
+        return lambda: watch.poll() == "active"
     if condition == "reference":
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -79,7 +93,8 @@ def main(argv=None) -> int:
 
     argv = sys.argv if argv is None else ["launch_gate", *argv]
     args = build_parser().parse_args(remove_ros_args(argv)[1:])
-    topic = args.topic or DEFAULT_TOPICS[args.condition]
+    topic = (args.node if args.condition == "active"
+             else args.topic or DEFAULT_TOPICS[args.condition])
     # our own handlers: a signal only sets a flag, so it cannot land inside an rclpy call
     # (rclpy's would shut the context down under it); the wait loop sees the flag
     signals = []

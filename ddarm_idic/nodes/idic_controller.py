@@ -1,11 +1,14 @@
-"""idic_controller: the inertially decoupled impedance controller (IDIC) as a ROS 2 node.
+"""idic_controller: the inertially decoupled impedance controller (IDIC) as a ROS 2 managed node.
 
 A shell: it declares the parameters, converts messages (``ros/conversions.py``) and hands the
 rest to the ROS-free runtime: :class:`~ddarm_idic.runtime.controller_runtime.ControllerRuntime`
 (the pieces, what a tick does) and the mode's scheduler (``runtime/scheduler.py``: which state
-becomes a tick when), which publishes through ``ros/controller_port.py``.  Topics, parameters,
-modes and rules: ``docs/nodes.md``; the lockstep protocol: ``docs/interfaces.md``; a real arm:
-``docs/real_arm.md``.
+becomes a tick when), which publishes through ``ros/controller_port.py``.  Its lifecycle
+(``rclpy.lifecycle``): configure loads the model, declares and checks the parameters and warms
+up the tick; activate starts commanding, holding the arm where it is; deactivate sends the safe
+command for ``stop_ramp_time``, then nothing; ``autostart`` (default) does configure and
+activate at start.  Topics, parameters, modes, lifecycle and rules: ``docs/nodes.md``; the
+lockstep protocol: ``docs/interfaces.md``; a real arm: ``docs/real_arm.md``.
 """
 
 from __future__ import annotations
@@ -22,9 +25,10 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
+from rclpy.executors import ExternalShutdownException
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
@@ -35,22 +39,33 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS
 from ddarm_idic.core.reference import ReferenceError
 from ddarm_idic.ros.controller_port import ControllerPort
-from ddarm_idic.ros.conversions import reference_from_message
+from ddarm_idic.ros.conversions import diagnostic_status, reference_from_message
 from ddarm_idic.ros.executors import make_executor
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros.qos import COMMAND_QOS, RECORD_QOS
-from ddarm_idic.ros.rclpy_internal import TakeOnlySubscription
+from ddarm_idic.ros.rclpy_internal import (
+    SubscriptionWaitSet,
+    TakeOnlySubscription,
+    guard_lifecycle_transitions,
+)
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
 from ddarm_idic.runtime.gain_staging import GainStaging
 from ddarm_idic.runtime.parameters import (
+    AUTOSTART,
     MODEL_SOURCES,
     controller_parameters,
     law_cross_check,
     law_in_effect,
 )
 from ddarm_idic.runtime.scheduler import WRENCH_POLL, make_scheduler
+from ddarm_idic.runtime.status import LifecycleStatus
 
 NODE_NAME = "idic_controller"
+SUCCESS, FAILURE, ERROR = (TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE,
+                           TransitionCallbackReturn.ERROR)
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def load_model_one_line(load):
@@ -82,20 +97,172 @@ def load_model_one_line(load):
     return arm
 
 
-class IdicControllerNode(Node):
-    """The idic_controller node; :meth:`setup` declares parameters and may raise StartupError."""
+class IdicControllerNode(LifecycleNode):
+    """The idic_controller managed node (docs/nodes.md "Lifecycle").
 
-    def __init__(self, stop_requested=lambda: False):
-        super().__init__(NODE_NAME)
+    Created unconfigured with ``use_sim_time``, ``autostart`` and ``~/status``; each
+    transition's work is in ``_configure``, ``_activate``, ... (a StartupError fails the
+    transition, any other exception goes to error processing; both are logged with the reason).
+    """
+
+    def __init__(self, stop_requested=lambda: False, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
         P.declare_use_sim_time(self, True)  # the simulator's clock unless told otherwise
+        self.autostart = self._declare(AUTOSTART)
+        self._model_declaration_error = None  # the model parameters could not all be declared
         self._stop_requested = stop_requested
+        self.quiet = False  # autostart's transitions: main() reports a failure, no status between
+        self.finalized = False
+        self.configure_error = None  # the StartupError of the last failed configure
+        self.transition_error = ""  # why the last transition failed
+        self.stats = None  # the tick statistics of the last configuration (the exit line)
+        self._owned = []  # (destroy, entity) of what configure created; cleanup destroys them
+        self._validation = self.scheduler = None
+        self._status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
+        self._lifecycle = LifecycleStatus()  # until configured (then the scheduler's view)
+        guard_lifecycle_transitions(self, self._rejected_transition)
 
-    # ------------------------------------------------------------------ set-up
+    # ------------------------------------------------------------------ lifecycle
 
-    def setup(self):
-        P.declare_model_parameters(self)
+    def on_configure(self, state):
+        return self._transition("configure", self._configure)
+
+    def on_activate(self, state):
+        return self._transition("activate", self._activate)
+
+    def on_deactivate(self, state):
+        return self._transition("deactivate", self._deactivate)
+
+    def on_cleanup(self, state):
+        return self._transition("cleanup", self._cleanup)
+
+    def on_shutdown(self, state):
+        return self._transition("shutdown", self._shutdown)
+
+    def on_error(self, state):
+        """Error processing: everything released, unconfigured (finalized if that fails)."""
+        try:
+            self._release()
+        except Exception as exc:
+            self.get_logger().error(f"error processing failed ({exc}): finalized")
+            self.finalized = True
+            return FAILURE
+        self.get_logger().error(
+            f"error processing ({self.transition_error}): everything released, unconfigured")
+        self._publish_lifecycle("unconfigured", self.transition_error)
+        return SUCCESS
+
+    def _transition(self, name, work):
+        """Run one transition's ``work``: SUCCESS, FAILURE (a StartupError: bad parameters or
+        model; the node stays in its state) or ERROR (anything else: error processing)."""
+        try:
+            work()
+        except P.StartupError as exc:
+            self.configure_error = exc
+            self.transition_error = f"{name} failed: {exc}"
+            self._release()
+            if not self.quiet:  # autostart: main() prints it, once
+                self.get_logger().error(self.transition_error)
+                self._publish_lifecycle("unconfigured", self.transition_error)
+            return FAILURE
+        except ExternalShutdownException:  # Ctrl-C during configure's wait for the URDF
+            self._release()
+            return FAILURE
+        except Exception as exc:
+            self.transition_error = f"{name} failed: {type(exc).__name__}: {exc}"
+            self.get_logger().error(f"{self.transition_error}; error processing")
+            return ERROR
+        self.transition_error = ""
+        return SUCCESS
+
+    def _rejected_transition(self, transition, state, available):
+        self.get_logger().warn(
+            f"rejected lifecycle transition '{transition}' in state '{state}' "
+            f"(available: {', '.join(available) or 'none'}); nothing changed")
+
+    @property
+    def lifecycle_status(self):
+        """What ~/status shows (a LifecycleStatus: the scheduler's once configured)."""
+        return self.scheduler.view if self.scheduler is not None else self._lifecycle
+
+    def _publish_lifecycle(self, state, error=""):
+        view = self.lifecycle_status
+        view.set_state(state, error)
+        self._status_pub.publish(diagnostic_status(view, self.get_name()))
+
+    def _activate(self):
+        self.scheduler.activate()
+        if not self.quiet:
+            self.get_logger().info(
+                "active: commanding, holding the end-effector where the arm is at the next valid "
+                "JointState" + (" (or joining the reference received meanwhile)"
+                                if self.runtime.joiner.reference is not None else ""))
+
+    def _deactivate(self):
+        self.scheduler.deactivate(float(self.get_parameter("stop_ramp_time").value))
+
+    def _cleanup(self):
+        self._release()
+        self._publish_lifecycle("unconfigured")
+        self.get_logger().info("cleaned up: everything released, unconfigured")
+
+    def _shutdown(self):
+        if self.scheduler is not None:
+            self.scheduler.stop()  # active, real-time modes: the last command is the safe one
+        self._release()
+        self._publish_lifecycle("finalized")
+        self.finalized = True
+        self.get_logger().info("shut down: finalized")
+
+    def _own(self, destroy, entity):
+        self._owned.append((destroy, entity))
+        return entity
+
+    def _release(self):
+        """Destroy what configure created (readers, publishers, timers, the service) and drop
+        the runtime; the parameters stay declared (rclpy cannot undeclare read-only ones)."""
+        while self._owned:
+            destroy, entity = self._owned.pop()
+            destroy(entity)
+        if self._validation is not None:
+            self._validation.detach()
+            self._validation = None
+        if self.scheduler is not None:
+            self._lifecycle = LifecycleStatus()
+        for name in ("scheduler", "runtime", "port", "arm", "_staging", "_state_sub",
+                     "_wrench_sub"):
+            setattr(self, name, None)
+
+    # ------------------------------------------------------------------ configure
+
+    def _declare(self, spec):
+        """Declare one parameter of :func:`controller_parameters` with its descriptor (once:
+        a later configure reads the value it has)."""
+        if self.has_parameter(spec.name):
+            return self.get_parameter(spec.name).value
+        return P.declare(
+            self, spec.name, spec.default, spec.description, read_only=spec.read_only,
+            floating_point_range=P.float_range(*spec.float_range) if spec.float_range else None,
+            integer_range=P.int_range(*spec.int_range) if spec.int_range else None,
+            constraints=spec.constraints,
+        )
+
+    def _configure(self):
+        # A parameter whose override cannot be declared stays undeclared, so a later configure
+        # meets the same override and fails with the same reason (overrides are read when the
+        # node starts: fix the file, restart the node).  The model parameters are declared as
+        # a block: after a failure inside it, its reason stands for the whole block.
+        if self._model_declaration_error is not None:
+            raise P.StartupError(self._model_declaration_error)
+        if not self.has_parameter("joints"):  # the last of the model parameters
+            try:
+                P.declare_model_parameters(self)
+            except P.StartupError as exc:
+                self._model_declaration_error = str(exc)
+                raise
         d = P.declare
-        model_source = d(
+        model_source = self.get_parameter("model_source").value if self.has_parameter(
+            "model_source") else d(
             self, "model_source", "urdf_path",
             "where the arm model comes from: urdf_path (the file; empty: the package's) | "
             "robot_description (the URDF on the robot_description topic, std_msgs/String, "
@@ -138,10 +305,11 @@ class IdicControllerNode(Node):
                 self.get_logger(), self._staging)
         except LawUnavailable as exc:  # a law that cannot run this task or objective
             raise P.StartupError(str(exc)) from None
+        self.stats = rt.stats
         self.port = ControllerPort(self, rt.log)
         sim_time = bool(self.get_parameter("use_sim_time").value)
         self.scheduler = make_scheduler(self.mode, rt, self.port, sim_time,
-                                        v["wait_for_reference"])
+                                        v["wait_for_reference"], active=False)
 
         if v["weighting"]:
             rt.warn_weighting_deprecated(v["weighting"])
@@ -156,43 +324,38 @@ class IdicControllerNode(Node):
                if self.scheduler.reference_wait
                else "holding the end-effector until a reference arrives")
         )
-        self.port.publish_status(self.scheduler.status)  # ready: the first status
-
-    def _declare(self, spec):
-        """Declare one parameter of :func:`controller_parameters` with its descriptor."""
-        return P.declare(
-            self, spec.name, spec.default, spec.description, read_only=spec.read_only,
-            floating_point_range=P.float_range(*spec.float_range) if spec.float_range else None,
-            integer_range=P.int_range(*spec.int_range) if spec.int_range else None,
-            constraints=spec.constraints,
-        )
+        if not self.quiet:
+            self._publish_lifecycle("inactive")
+            gc.freeze()  # as main() does after an autostart (see there)
 
     def _wait_for_robot_description(self) -> str:
-        """The URDF XML from ``robot_description`` (waits for it; Ctrl-C stops the wait)."""
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        received = []
-        sub = self.create_subscription(String, "robot_description", received.append, latched)
+        """The URDF XML from ``robot_description`` (waits for it; Ctrl-C stops the wait).
+
+        A reader of its own, waited on outside the executor: configure may run inside the
+        executor's ChangeState callback."""
+        sub = TakeOnlySubscription(self, String, "robot_description", LATCHED)
         topic = sub.topic_name
-        executor = SingleThreadedExecutor(context=self.context)
-        executor.add_node(self)
         start = time.monotonic()
         reported = start
+        received = None
         try:
-            while not received:
-                if not self.context.ok() or self._stop_requested():
-                    raise ExternalShutdownException()
-                executor.spin_once(timeout_sec=0.1)
-                if not received and time.monotonic() - reported >= 5.0:
-                    reported = time.monotonic()
-                    self.get_logger().info(
-                        f"waiting {reported - start:.0f} s for the URDF on {topic} "
-                        "(std_msgs/String, transient local)")
+            with SubscriptionWaitSet(self.context, [sub], []) as waits:
+                while received is None:
+                    if not self.context.ok() or self._stop_requested():
+                        raise ExternalShutdownException()
+                    waits.wait(100_000_000)
+                    raw = sub.take_newest()
+                    if raw is not None:
+                        received = deserialize_message(raw, String).data
+                    elif time.monotonic() - reported >= 5.0:
+                        reported = time.monotonic()
+                        self.get_logger().info(
+                            f"waiting {reported - start:.0f} s for the URDF on {topic} "
+                            "(std_msgs/String, transient local)")
         finally:
-            executor.remove_node(self)
-            self.destroy_subscription(sub)
-        self.get_logger().info(f"arm model from {topic} ({len(received[-1].data)} characters)")
-        return received[-1].data
+            sub.destroy()
+        self.get_logger().info(f"arm model from {topic} ({len(received)} characters)")
+        return received
 
     def _model_from_urdf(self, xml: str):
         with tempfile.NamedTemporaryFile("w", suffix=".urdf") as urdf:
@@ -223,19 +386,24 @@ class IdicControllerNode(Node):
             history=HistoryPolicy.KEEP_LAST, depth=1,
             reliability=ReliabilityPolicy.RELIABLE if reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT,
         )
-        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        scheduler = self.scheduler
-        self._wrench_sub = TakeOnlySubscription(self, WrenchStamped, "/ft_sensor/wrench", inputs)
+        scheduler, own = self.scheduler, self._own
+        take_only = TakeOnlySubscription.destroy
+        self._wrench_sub = own(take_only, TakeOnlySubscription(
+            self, WrenchStamped, "/ft_sensor/wrench", inputs))
         if self.mode == "timer":  # the timer takes the newest state itself: no callback per message
-            self._state_sub = TakeOnlySubscription(self, JointState, "/joint_states", inputs)
+            self._state_sub = own(take_only, TakeOnlySubscription(
+                self, JointState, "/joint_states", inputs))
         else:
-            self._state_sub = self.create_subscription(
-                JointState, "/joint_states", self._guarded(scheduler.on_state), inputs, raw=True)
-        self.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
-                                 self._guarded(self._on_reference), latched)
-        self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor)
-        pub = self.create_publisher
+            self._state_sub = own(self.destroy_subscription, self.create_subscription(
+                JointState, "/joint_states", self._guarded(scheduler.on_state), inputs, raw=True))
+        own(self.destroy_subscription, self.create_subscription(
+            MultiDOFJointTrajectory, "/idic/reference", self._guarded(self._on_reference), LATCHED))
+        own(self.destroy_service,
+            self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor))
+
+        def pub(msg_type, topic, qos):
+            return own(self.destroy_publisher, self.create_publisher(msg_type, topic, qos))
+
         # the command a driver acts on: volatile, a driver that joins late must never get old ones
         self._cmd_pub = pub(Float64MultiArray, "/effort_controller/commands", COMMAND_QOS)
         # The record of the run (the stamped command copy and the diagnostics) keeps its last
@@ -250,13 +418,13 @@ class IdicControllerNode(Node):
         self._null_ref_pub = pub(Float64MultiArray, "/idic/null_velocity_reference", RECORD_QOS)
         self._manip_pub = pub(Float64, "/idic/manipulability", RECORD_QOS)
         self._force_pub = pub(WrenchStamped, "/idic/contact_force", RECORD_QOS)
-        # the controller's state (ready, reference, input; docs/nodes.md), latched
-        self._status_pub = pub(DiagnosticStatus, "~/status", latched)
+        # the controller's state (lifecycle, ready, reference, input; docs/nodes.md): latched,
+        # created with the node (it reports the lifecycle state before configure too)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(scheduler.watchdog_period, self._guarded(scheduler.on_watchdog),
-                          clock=steady)
-        retry = (self.create_timer(WRENCH_POLL, self._guarded(scheduler.on_wrench_retry),
-                                   clock=steady, autostart=False)
+        own(self.destroy_timer, self.create_timer(
+            scheduler.watchdog_period, self._guarded(scheduler.on_watchdog), clock=steady))
+        retry = (own(self.destroy_timer, self.create_timer(
+            WRENCH_POLL, self._guarded(scheduler.on_wrench_retry), clock=steady, autostart=False))
                  if self.mode == "lockstep" else None)
         self.port.connect(
             self._state_sub, self._wrench_sub, retry, self._status_pub,
@@ -266,7 +434,8 @@ class IdicControllerNode(Node):
                  force=self._force_pub),
             self.joints, self.base_frame, self.arm.task_axes, self.arm.r)
         if self.mode == "timer":
-            self.create_timer(self.period_ns * 1e-9, self._guarded(scheduler.on_timer))
+            own(self.destroy_timer, self.create_timer(
+                self.period_ns * 1e-9, self._guarded(scheduler.on_timer)))
 
     def _guarded(self, callback):
         """``callback``, quiet when the context is shut down while it runs (an external
@@ -313,10 +482,7 @@ class IdicControllerNode(Node):
         return response
 
     def destroy_node(self):
-        for name in ("_wrench_sub", "_state_sub"):
-            reader = getattr(self, name, None)
-            if isinstance(reader, TakeOnlySubscription):
-                reader.destroy()
+        self._release()
         return super().destroy_node()
 
 
@@ -332,7 +498,10 @@ def main(args=None):
     node = None
     try:
         node = IdicControllerNode(stop_requested=lambda: bool(stop))
-        node.setup()
+        if node.autostart:
+            code = autostart(node)
+            if code is not None:
+                return code
         executor = make_executor()
         executor.add_node(node)
         # everything allocated so far (models, messages, compiled kernels) leaves the garbage
@@ -343,22 +512,40 @@ def main(args=None):
         # message.  spin_until_future_complete on a future that never completes, with a timeout,
         # stays in the executor between messages, idles at ~0 % and returns to see the flag.
         never = Future()
-        while rclpy.ok() and not stop:
+        while rclpy.ok() and not stop and not node.finalized:  # shutdown transition: exit
             executor.spin_until_future_complete(never, timeout_sec=0.1)
-        if stop:
+        if stop and node.scheduler is not None:
             node.scheduler.stop()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except P.StartupError as exc:
+    except P.StartupError as exc:  # autostart's own declaration
         print(f"[{NODE_NAME}] error: {exc}", file=sys.stderr, flush=True)
         return 2
     finally:
         if node is not None:
-            if hasattr(node, "runtime"):
-                print(f"[{NODE_NAME}] {node.runtime.stats.summary()}", file=sys.stderr, flush=True)
+            if node.stats is not None:
+                print(f"[{NODE_NAME}] {node.stats.summary()}", file=sys.stderr, flush=True)
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def autostart(node):
+    """``autostart``: configure and activate before spinning, as ``ros2 run`` always started
+    the node.  None when active; else the exit code (2: bad parameters or model, printed as one
+    line; 1: error processing, logged; 0: interrupted)."""
+    node.quiet = True
+    try:
+        if node.trigger_configure() != SUCCESS:
+            if node.configure_error is not None:
+                print(f"[{NODE_NAME}] error: {node.configure_error}", file=sys.stderr, flush=True)
+                return 2
+            return 1 if node.transition_error else 0
+        if node.trigger_activate() != SUCCESS:
+            return 1
+    finally:
+        node.quiet = False
+    return None
 
 
 if __name__ == "__main__":

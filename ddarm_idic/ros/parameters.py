@@ -421,6 +421,11 @@ class ParameterValidation:
         if self.on_applied is not None:
             self.on_applied(list(params))
 
+    def detach(self):
+        """Remove both callbacks from the node (a managed node's cleanup)."""
+        self.node.remove_on_set_parameters_callback(self._on_set)
+        self.node.remove_post_set_parameters_callback(self._post_set)
+
 
 # checks ---------------------------------------------------------------------
 

@@ -169,6 +169,40 @@ class SubscriptionWaitSet:
         wait_set.wait(timeout_ns)
 
 
+def guard_lifecycle_transitions(node, on_rejected):
+    """A managed ``node``'s ChangeState service answers a transition its current state does not
+    have with success = False, after ``on_rejected(transition, state, available)`` (labels).
+
+    rclpy 7.1's own handler raises from inside the service callback for such a request, which
+    ends the executor's spin (the node dies on a ``ros2 lifecycle set`` in the wrong state).
+    It is wrapped through ``LifecycleNodeMixin._service_change_state`` and ``_state_machine``
+    (no public hook); :class:`InternalApiChanged` if they are gone.
+    """
+    service = getattr(node, "_service_change_state", None)
+    machine = getattr(node, "_state_machine", None)
+    if service is None or machine is None or not hasattr(machine, "available_transitions"):
+        raise InternalApiChanged(
+            "this rclpy's LifecycleNode has no _service_change_state / _state_machine (used by "
+            "ddarm_idic to reject transitions in the wrong state; pin the Jazzy 7.1 wheels)")
+    handler = service.callback
+
+    def checked(request, response):
+        available = machine.available_transitions  # (id, label, start id, start label, ...)
+        wanted = request.transition
+        if wanted.label:
+            ok = any(t[1] == wanted.label for t in available)
+        else:
+            ok = any(t[0] == wanted.id for t in available)
+        if not ok:
+            what = wanted.label or f"id {wanted.id}"
+            on_rejected(what, machine.current_state[1], sorted({t[1] for t in available}))
+            response.success = False
+            return response
+        return handler(request, response)
+
+    service.callback = checked
+
+
 def parameter_override_names(node) -> list:
     """Names of ``node``'s parameter overrides (params files, ``-p``, the constructor's list).
 

@@ -167,9 +167,23 @@ class ControllerRuntime:
         self.state_period.reset()
         self.shaper.last[:] = 0.0
 
-    def safe_command(self, elapsed_s: float) -> list:
-        """The safe command at the last valid state, ``elapsed_s`` after it (counted)."""
-        command = self.shaper.safe(self.safe.torque(self.q, self.dq, elapsed_s))
+    def activate(self):
+        """A new activation (docs/nodes.md "Lifecycle"): the next valid state is the first, its
+        pose the hold target (or the start of the join to a reference received meanwhile), as
+        at the node's start; the command rate limit ramps from the last command sent."""
+        self.joiner.resume(after_stale=False)
+        self.controller.reset()
+        self.latency.reset()
+        self.state_period.reset()
+        self.watchdog = W.StaleWatchdog(self.watchdog.stale_periods, self.watchdog.floor_s)
+        self.q = self.dq = None
+        self.input_valid = False
+
+    def safe_command(self, elapsed_s: float, q=None, dq=None) -> list:
+        """The safe command at the last valid state (or at ``q``, ``dq``), ``elapsed_s`` after
+        it (counted)."""
+        q, dq = (self.q, self.dq) if q is None else (q, dq)
+        command = self.shaper.safe(self.safe.torque(q, dq, elapsed_s))
         self.stats.safe_commands += 1
         return command
 

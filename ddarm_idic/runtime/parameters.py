@@ -23,6 +23,7 @@ from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAW_WEIGHTING, L
 
 from .gain_staging import MAX_GAIN, finite_list_check, gain_check, per_joint_check
 from .safe_command import SAFE_COMMANDS
+from .stop_ramp import MAX_STOP_RAMP_TIME
 from .wrench_intake import FT_SIGNS
 
 MODES = ("lockstep", "realtime", "timer")
@@ -45,6 +46,13 @@ class Spec:
     float_range: Optional[tuple] = None  # (low, high): the descriptor's floating_point_range
     int_range: Optional[tuple] = None
     constraints: str = ""
+
+
+#: Declared when the node is created, before any configure (the rest: at configure).
+AUTOSTART = Spec(
+    "autostart", True, "configure and activate when the node starts (what ros2 run always did); "
+    "false: a managed start, the node waits unconfigured for ros2 lifecycle set configure, "
+    "activate (docs/nodes.md Lifecycle)", read_only=True)
 
 
 def one_of(choices):
@@ -113,6 +121,7 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check) -> list:
     gains = f"{m * m} values (row-major) or {m} (diagonal); symmetric positive definite"
     S = Spec
     return [
+        AUTOSTART,
         S("base_frame", "base_link", "frame of the task coordinates, the reference and the published "
           f"errors/forces; must be the model's root frame ({arm.base_frame})", base_frame_check, True),
         S("mode", "lockstep", "lockstep: one tick per simulator tick state, a pure function of sim "
@@ -178,6 +187,10 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check) -> list:
           "safe command", per_joint_check(joints, [MAX_DAMPING] * n, "damping", allow_zero=True,
                                           upper_name="the sanity bound"),
           constraints=f"{n} values in [0, {MAX_DAMPING:g}]"),
+        S("stop_ramp_time", 0.1, "deactivate: s during which every tick still gets the safe "
+          "command (at least one), then no command (lockstep: sim time of the tick stamps; "
+          "realtime/timer: the watchdog's clock)", in_range(0.0, MAX_STOP_RAMP_TIME, low_open=True),
+          float_range=(0.0, MAX_STOP_RAMP_TIME), constraints=f"0 < s <= {MAX_STOP_RAMP_TIME:g}"),
         S("join_max_speed", 0.55, "task speed limit (m/s) of a join to a late, far or new "
           "reference (the target's own speed at the join's ends is allowed)",
           in_range(0.0, 100.0, low_open=True), float_range=(0.0, 100.0)),

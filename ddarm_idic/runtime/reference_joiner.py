@@ -187,6 +187,13 @@ class ReferenceJoiner:
         if self.reference is None:
             self.hold = None
 
+    def forget_reference(self):
+        """No reference any more (a deactivated controller): the next check captures a hold
+        point where the arm is then, starting from rest (no previous target's acceleration)."""
+        self.reference, self.hold, self.join = None, None, None
+        self._check, self._after_stale = True, False
+        self._last_ddx = np.zeros(self.m)
+
     @property
     def tracking_reference(self) -> bool:
         return self.reference is not None

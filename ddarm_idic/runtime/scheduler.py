@@ -15,8 +15,16 @@ and a port (the node's messages and publishers, :class:`Port`):
 
 The watchdog call (:meth:`Scheduler.on_watchdog`) reports wrench publishers and long waits and,
 in the real-time modes, acts on stale input (:class:`~ddarm_idic.runtime.watchdog.StaleWatchdog`).
-Status changes go to the port (:class:`~ddarm_idic.runtime.status.ControllerStatus`).  ROS-free:
-raw messages are opaque to it, the port decodes them.
+Status changes go to the port (:class:`~ddarm_idic.runtime.status.ControllerStatus` behind the
+lifecycle state, :class:`~ddarm_idic.runtime.status.LifecycleStatus`).
+
+Lifecycle (docs/nodes.md "Lifecycle"): a scheduler made ``active=False`` commands nothing until
+:meth:`Scheduler.activate` (the next valid state's pose is the hold target);
+:meth:`Scheduler.deactivate` forgets the reference and sends the safe command for
+``stop_ramp_time`` (:class:`~ddarm_idic.runtime.stop_ramp.StopRamp`: on the tick stamps in
+lockstep, on the watchdog's clock otherwise), then nothing.  A lockstep controller that is not
+commanding holds the newest state, and an activation ticks on it.  ROS-free: raw messages are
+opaque to it, the port decodes them.
 """
 
 from __future__ import annotations
@@ -27,7 +35,8 @@ from typing import Protocol
 from . import tick_rules
 from . import watchdog as W
 from .state_intake import peek_stamp_ns
-from .status import ControllerStatus
+from .status import ControllerStatus, LifecycleStatus
+from .stop_ramp import StopRamp
 
 #: Lockstep: while a tick waits for its wrench, the wrench reader is checked this often (wall).
 WRENCH_POLL = 0.0005
@@ -72,7 +81,7 @@ class Scheduler:
     reference_wait = False
 
     def __init__(self, runtime, port, sim_time: bool, clock=time.monotonic,
-                 perf=time.perf_counter):
+                 perf=time.perf_counter, active=True):
         self.rt, self.port = runtime, port
         self.logger, self.log = runtime.logger, runtime.log
         self.sim_time = bool(sim_time)
@@ -80,6 +89,78 @@ class Scheduler:
         self.wrench_raw = self.wrench_stamp = None  # the newest wrench taken
         self.wrench_publishers = 0
         self.status = ControllerStatus(self.mode, self.reference_wait)
+        self.active = bool(active)  # commanding (lifecycle: active)
+        self.ramp = None  # deactivated: the StopRamp still sending the safe command
+        self.commanded = False  # a command was sent since the activation
+        self.view = LifecycleStatus(self.status, "active" if self.active else "inactive")
+
+    @property
+    def commanding(self) -> bool:
+        """Active, or deactivated and still sending the stop ramp's safe commands."""
+        return self.active or self.ramp is not None
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def activate(self):
+        """Start commanding: the next valid state is the first of a new activation
+        (:meth:`ControllerRuntime.activate`); a stop ramp still running ends."""
+        self.ramp = None
+        self.active, self.commanded = True, False
+        self.rt.activate()
+        self.status.set(state_input="none")
+        self.view.set_state("active")
+        self.port.publish_status(self.view)
+        self._activated()
+
+    def deactivate(self, stop_ramp_time: float):
+        """Stop commanding: the reference is forgotten; if anything was commanded since the
+        activation, the safe command for ``stop_ramp_time`` s, then none."""
+        self.active = False
+        self.rt.loop.targets.forget_reference()
+        self.status.set(reference="none")
+        self.view.set_state("inactive")
+        kind = self.rt.safe.kind
+        if self.commanded:
+            self.ramp = StopRamp(stop_ramp_time, self._ramp_start_ns())
+            self.logger.info(
+                f"deactivating: the safe command ({kind}) for {stop_ramp_time:g} s "
+                f"(stop_ramp_time, {self._ramp_clock}), then no command")
+            if self.ramp.end_ns is not None:
+                self.view.stopping_until_s = self.ramp.end_ns * 1e-9
+        else:
+            self.logger.info("deactivated: nothing was commanded since the activation")
+        self.port.publish_status(self.view)
+        self._deactivated()
+
+    def _ramp_start_ns(self):
+        """The stop's start on its clock, None: its first tick (lockstep)."""
+        return int(round(self._watch_time() * 1e9))
+
+    _ramp_clock = "the watchdog's clock"
+
+    def _activated(self):
+        """What the mode does at an activation (lockstep: tick the held state)."""
+
+    def _deactivated(self):
+        """What the mode does at once when a stop ramp starts (lockstep: answer a waiting tick)."""
+
+    def _safe_tick(self, q, dq, stamp):
+        """A stop ramp's tick: the safe command at (q, q'), no torque computed."""
+        rt = self.rt
+        rt.apply_staged()
+        command = rt.safe_command(0.0, q, dq)
+        self.port.publish_command(command, stamp)
+        self.ramp.sent()
+        self._sent(command, stamp)
+
+    def _end_stop(self):
+        """The stop ramp is over: nothing is commanded until the next activation."""
+        ramp, self.ramp = self.ramp, None
+        self.logger.info(
+            f"stopped: {ramp.commands} safe command(s) over {ramp.duration_ns * 1e-9:g} s "
+            "(stop_ramp_time); no command until the next activation")
+        self.view.stopping_until_s = None
+        self.port.publish_status(self.view)
 
     # ------------------------------------------------------------------ inputs
 
@@ -123,6 +204,7 @@ class Scheduler:
         f = rt.force(port.decode_wrench(wrench), q, stamp) if wrench is not None else rt.zero_m
         result = rt.loop.tick(q, dq, f, stamp, horizon)
         port.publish_command(result.command, stamp)
+        self.commanded = True
         latency = self._sent(result.command, stamp)
         if result.out is not None:
             port.publish_outputs(result, stamp)
@@ -176,7 +258,7 @@ class Scheduler:
 
     def _set_status(self, **fields):
         if self.status.set(**fields):
-            self.port.publish_status(self.status)
+            self.port.publish_status(self.view)
 
 
 class LockstepScheduler(Scheduler):
@@ -205,7 +287,9 @@ class LockstepScheduler(Scheduler):
         self._state(raw, stamp, arrival)
 
     def _state(self, raw, stamp, arrival):
-        if self.reference_wait:  # wait_for_reference: the first tick needs the path
+        if self.reference_wait or not self.commanding:
+            # wait_for_reference: the first tick needs the path; not active: an activation
+            # ticks on the newest state (the simulator waits at it meanwhile)
             if self.held is None:
                 self.held_since = self._wall()
             self.held = (raw, stamp, arrival)
@@ -229,6 +313,13 @@ class LockstepScheduler(Scheduler):
             rt.joiner.resume(after_stale=True)
             self.logger.warn(f"no tick for {(stamp - rule.last) * 1e-9:.3f} s of state time")
         self._cancel_pending()
+        if not self.active:  # the stop ramp: the safe command needs no wrench
+            if self.ramp.covers(stamp):
+                self._safe_tick(state[0], state[1], stamp)
+            else:
+                self._end_stop()
+                self.held, self.held_since = (raw, stamp, arrival), self._wall()
+            return
         if rt.use_force_feedback and port.wrench_publishers() > 0:
             self._poll_wrench()
             if self.wrench_stamp is None or self.wrench_stamp < stamp:
@@ -284,15 +375,38 @@ class LockstepScheduler(Scheduler):
     def on_reference(self, reference, start_ns):
         super().on_reference(reference, start_ns)
         if self.reference_wait:
-            # the state that waited for the path (the simulator does not move meanwhile) ticks now
+            # the state that waited for the path (the simulator does not move meanwhile) ticks
+            # now, or at the activation
             self.reference_wait = False
             self._set_status(holding_for_reference=False)
-            held, self.held = self.held, None
-            if held is not None:
-                self._state(*held)
+            if self.active:
+                self._tick_held()
+
+    def _tick_held(self):
+        held, self.held = self.held, None
+        if held is not None:
+            self._state(*held)
+
+    _ramp_clock = "sim time of the tick stamps"
+
+    def _ramp_start_ns(self):
+        return None  # the first tick after the request
+
+    def _activated(self):
+        if not self.reference_wait:
+            self._tick_held()
+
+    def _deactivated(self):
+        if self.pending is not None:  # the tick waiting for its wrench: the safe command or none
+            q, dq, stamp = self.pending[:3]
+            self._cancel_pending()
+            if self.ramp is not None:
+                self.ramp.covers(stamp)
+                self._safe_tick(q, dq, stamp)
 
     def _report_waits(self, wall):
-        if self.held is not None and wall - self.held_since >= LOCKSTEP_WAIT_WARNING:
+        if (self.held is not None and self.reference_wait and self.active
+                and wall - self.held_since >= LOCKSTEP_WAIT_WARNING):
             self.log("reference-wait", "warn", (
                 f"the first tick (state at {self.held[1] * 1e-9:.6f} s) has waited "
                 f"{wall - self.held_since:.1f} s (wall) for /idic/reference (wait_for_reference); "
@@ -314,9 +428,20 @@ class SupervisedScheduler(Scheduler):
         return state
 
     def _guard(self):
-        """The safe command while the input is stale (at every check)."""
+        """The safe command while the input is stale (at every check); deactivated, the end
+        of the stop ramp (with one safe command if no tick came during it)."""
         rt = self.rt
         now = self._watch_time()
+        if not self.active:
+            ramp = self.ramp
+            if ramp is not None and ramp.over(int(round(now * 1e9))):
+                if ramp.commands == 0 and rt.q is not None:
+                    rt.apply_staged()
+                    self.port.publish_command(rt.safe_command(rt.watchdog.silence_s(now)),
+                                              self.port.now_ns())
+                    ramp.sent()
+                self._end_stop()
+            return
         status = rt.watchdog.check(now, rt.state_period.period_ns)
         if status not in (W.STALE, W.STILL_STALE):
             return
@@ -333,15 +458,23 @@ class SupervisedScheduler(Scheduler):
 
     def stop(self):
         """On Ctrl-C / SIGTERM: a real-time controller's last command is the safe one (the
-        driver keeps applying the last command it got)."""
+        driver keeps applying the last command it got); not commanding: nothing."""
         rt = self.rt
-        if rt.q is None:
+        if rt.q is None or not self.commanding:
             return
         rt.apply_staged()
         elapsed = rt.watchdog.silence_s(self._watch_time())
         self.port.publish_command(rt.safe_command(elapsed), self.port.now_ns())
         self.logger.info(
             f"stopping: the last command is the safe command ({rt.safe.kind})")
+
+    def _ramp_tick(self, q, dq, stamp):
+        """A deactivated real-time tick: the safe command while the ramp lasts (its clock is
+        the watchdog's), then the end of the stop."""
+        if self.ramp.covers(int(round(self._watch_time() * 1e9))):
+            self._safe_tick(q, dq, stamp)
+        else:
+            self._end_stop()
 
     def _latency(self, state_stamp):
         """The measured state-to-command latency (ns), None on sim time (on /clock, one
@@ -367,6 +500,8 @@ class RealtimeScheduler(SupervisedScheduler):
         arrival = self._perf()
         rt = self.rt
         rt.stats.states += 1
+        if not self.commanding:
+            return
         stamp = self._stamp(raw)
         if stamp is None:
             return
@@ -390,6 +525,9 @@ class RealtimeScheduler(SupervisedScheduler):
             self._restart(rule.last, stamp)
         period.update(stamp)
         rule.done(stamp, tolerance, restart)
+        if not self.active:
+            self._ramp_tick(state[0], state[1], stamp)
+            return
         wrench = self._newest_wrench()
         horizon = (rt.latency.horizon_ns(rt.command_delay_ns, rt.period_ns)
                    if rt.latency_compensation else 0)
@@ -397,6 +535,10 @@ class RealtimeScheduler(SupervisedScheduler):
 
     def _sent(self, command, stamp):
         return self._latency(stamp)
+
+    def _activated(self):
+        self.rule = tick_rules.PeriodCrossingTickRule(self.rt.period_ns)
+        self.alive_stamp = -(1 << 62)
 
 
 class TimerScheduler(SupervisedScheduler):
@@ -423,9 +565,14 @@ class TimerScheduler(SupervisedScheduler):
                 self.rt.state_period.update(stamp)
 
     def on_timer(self):
+        if not self.commanding:
+            return
         self._take_state()
         rt = self.rt
         if rt.q is None or rt.watchdog.stale:
+            return
+        if not self.active:
+            self._ramp_tick(rt.q, rt.dq, self.port.now_ns())
             return
         wrench = self._newest_wrench()
         self._tick(rt.q, rt.dq, self.port.now_ns(), wrench, self._perf())
@@ -434,8 +581,12 @@ class TimerScheduler(SupervisedScheduler):
         return self._latency(self.taken_stamp)  # the state the tick used, not the tick time
 
     def _guard(self):
-        self._take_state()  # a state waiting in the reader is not a stale input
+        if self.commanding:
+            self._take_state()  # a state waiting in the reader is not a stale input
         super()._guard()
+
+    def _activated(self):
+        self.taken_stamp = None
 
 
 SCHEDULERS = {cls.mode: cls for cls in (LockstepScheduler, RealtimeScheduler, TimerScheduler)}

@@ -6,7 +6,8 @@ each change): the ``mode``; ``state_input`` ``none`` (no valid JointState yet), 
 ``received``; ``holding_for_reference`` ``true`` while a lockstep controller with
 ``wait_for_reference`` holds its first tick; ``wrench_publishers`` the publishers its wrench
 reader has matched.  The level is ``warn`` while stale, else ``ok``.  Only rare events change
-it (never every tick).  ROS-free.
+it (never every tick).  A managed node shows its lifecycle state in front of these
+(:class:`LifecycleStatus`).  ROS-free.
 """
 
 from __future__ import annotations
@@ -63,3 +64,58 @@ class ControllerStatus:
             text = ("true" if value else "false") if isinstance(value, bool) else str(value)
             out.append((key, text))
         return out
+
+
+#: The primary states of a managed node (lifecycle_msgs/msg/State labels), docs/nodes.md.
+LIFECYCLE_STATES = ("unconfigured", "inactive", "active", "finalized")
+
+
+class LifecycleStatus:
+    """What ``~/status`` shows of a managed controller: the ``lifecycle`` state first, then the
+    :class:`ControllerStatus` fields once configured (``controller``: None before).
+
+    ``stopping_until_s``: while a deactivated controller sends its stop ramp (the safe command),
+    when that ends (s, the ramp's clock); ``error``: why the last transition failed (level
+    ``error`` until a transition succeeds).  Active, the message and level are the
+    controller's own.
+    """
+
+    def __init__(self, controller=None, state: str = "unconfigured"):
+        self.controller = controller
+        self.state = state
+        self.stopping_until_s = None
+        self.error = ""
+
+    def set_state(self, state: str, error: str = ""):
+        if state not in LIFECYCLE_STATES:
+            raise ValueError(f"lifecycle state must be one of {LIFECYCLE_STATES}, got {state!r}")
+        self.state, self.error = state, error
+        if state != "inactive":
+            self.stopping_until_s = None
+
+    @property
+    def level(self) -> str:
+        if self.error:
+            return "error"
+        if self.state == "active" and self.controller is not None:
+            return self.controller.level
+        return "ok"
+
+    @property
+    def message(self) -> str:
+        if self.state == "active" and self.controller is not None:
+            return self.controller.message
+        if self.state == "inactive":
+            if self.stopping_until_s is not None:
+                return (f"inactive: stopping, the safe command until t = "
+                        f"{self.stopping_until_s:.6f} s (stop_ramp_time), then none")
+            return "inactive: not commanding (activate: hold the arm where it is)"
+        if self.state == "unconfigured":
+            return (f"unconfigured: {self.error}" if self.error
+                    else "unconfigured (configure: load the model, check the parameters)")
+        return "finalized: shut down, nothing commanded"
+
+    def values(self) -> list:
+        """[("lifecycle", state)] then the controller's (key, text) pairs."""
+        rest = self.controller.values() if self.controller is not None else []
+        return [("lifecycle", self.state)] + rest

@@ -76,6 +76,11 @@ class TaskTargets:
         else:
             self.joiner.set_reference(reference, start_ns)
 
+    def forget_reference(self):
+        """Drop the reference (a deactivated controller); the next tick holds the arm."""
+        self.reference = None
+        self.joiner.forget_reference()
+
     def _arm_state(self, q, dq):
         arm = self.arm
         if not self.orientation:

@@ -252,14 +252,14 @@ class Play:
 
 
 def gate_args(process):
-    """(condition, --topic) of a launch_gate command line."""
+    """(condition, --node, --timeout) of a launch_gate command line."""
     cmd = process.cmd
     module = cmd.index("-m") + 1
     assert cmd[module] == "ddarm_idic.cli.launch_gate", shlex.join(map(str, cmd))
     from ddarm_idic.cli.launch_gate import build_parser
 
     args = build_parser().parse_args(cmd[module + 1:])  # the gate accepts its command line
-    return args.condition, args.topic, args.timeout
+    return args.condition, args.node, args.timeout
 
 
 # --------------------------------------------------------------------------- tests
@@ -325,8 +325,9 @@ def test_every_process_gets_the_discovery_profile_unless_the_user_chose(launch_f
 def test_realtime_simulator_starts_after_the_controller(launch_file):
     play = Play(launch_file, mode="realtime", params_file="/tmp/p.yaml")
     assert play.names() == ["trajectory", "idic_controller", "launch_gate"]
-    condition, topic, timeout = gate_args(play.process("launch_gate"))
-    assert (condition, topic) == ("controller", "/effort_controller/commands")
+    condition, node, timeout = gate_args(play.process("launch_gate"))
+    # the controller's lifecycle state active (it configured and activated itself: autostart)
+    assert (condition, node) == ("active", "/idic_controller")
     play.exit("launch_gate", 0)
     assert play.names()[-1] == "simulator"
     assert play.process("idic_controller").parameters == ["/tmp/p.yaml", {"mode": "realtime"}]
@@ -407,20 +408,20 @@ def test_nodes_are_this_packages_executables_with_their_remaps(launch_file, monk
         expected = list(CONTROLLER_REMAPPINGS) if process.node_name == "idic_controller" else []
         assert process.remappings == expected
         assert process.kwargs["output"] == "screen"
-    # a remap of a gated topic is followed by the gate too
+    # a topic remap leaves the gate asking the controller node for its state
     remaps = [*launch_file.REMAPPINGS["idic_controller"], ("/effort_controller/commands", "/arm/commands")]
     monkeypatch.setitem(launch_file.REMAPPINGS, "idic_controller", remaps)
     play = Play(launch_file, mode="realtime")
     assert play.process("idic_controller").remappings == remaps
-    assert gate_args(play.process("launch_gate"))[1] == "/arm/commands"
+    assert gate_args(play.process("launch_gate"))[1] == "/idic_controller"
 
 
 def test_launch_remaps_the_controller_as_bringup_does(launch_file):
     assert launch_file.REMAPPINGS["idic_controller"] == list(CONTROLLER_REMAPPINGS)
-    # the gates watch topics no remap touches
+    # the gates ask a node of the launch for its lifecycle state (no topic, so no remap)
     for mode in launch_file.GATES:
-        condition, node, topic = launch_file.GATES[mode]
-        assert launch_file.remapped(node, topic) == topic
+        condition, node = launch_file.GATES[mode]
+        assert condition == "active" and node in launch_file.REMAPPINGS
 
 
 def console_scripts():

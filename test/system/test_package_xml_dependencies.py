@@ -24,7 +24,7 @@ PYTHON_KEYS = {
 }
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "rcl_interfaces", "rosgraph_msgs", "sensor_msgs",
                 "geometry_msgs", "std_msgs", "trajectory_msgs", "std_srvs", "diagnostic_msgs",
-                "ament_index_python",
+                "ament_index_python", "lifecycle_msgs",
                 "launch", "launch_ros"}
 # not imported, but needed: `ros2 launch` itself, the Panda's URDF (a data package, found through
 # the ament index by ddarm_idic.core.robots), colcon for test_colcon_layout
