@@ -60,6 +60,7 @@ import threading
 import time
 from pathlib import Path
 
+from ddarm_idic.contract import topics as T
 from ddarm_idic.ros.discovery_profile import PROFILE_VARIABLE, discovery_profile
 from ddarm_idic.cli.recording_gate import recorded_state_topics
 
@@ -68,16 +69,9 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 CLEAN_CODES = {0, -signal.SIGINT, -signal.SIGTERM, 128 + signal.SIGINT, 128 + signal.SIGTERM}
 SUMMARY_RE = re.compile(r"\[simulator\]: summary (.*)$")
 NS = 1_000_000_000
-#: The controller's latched status (runtime.status.LifecycleStatus): lifecycle state, reference.
-CONTROLLER_STATUS = "/idic_controller/status"
-CONTROLLER_NODE = "/idic_controller"
 #: The simulated setup's remaps of the controller's inputs (from, to): the simulator's
-#: control-rate copies (ddarm_idic.nodes.simulator.DRIVER_RATE_*_TOPIC); the launch file's
-#: REMAPPINGS repeat them.
-CONTROLLER_REMAPPINGS = (
-    ("/joint_states", "/simulator/driver_rate/joint_states"),
-    ("/ft_sensor/wrench", "/simulator/driver_rate/wrench"),
-)
+#: control-rate copies (contract/topics.py); the launch file's REMAPPINGS repeat them.
+CONTROLLER_REMAPPINGS = T.CONTROLLER_REMAPPINGS
 
 
 def find_executable_dir(required=NODES) -> Path:
@@ -377,7 +371,7 @@ class Bringup:
         warmed up, commanding)."""
         from ddarm_idic.ros.lifecycle_state import LifecycleStateWatch
 
-        watch = LifecycleStateWatch(self.node, CONTROLLER_NODE)
+        watch = LifecycleStateWatch(self.node, T.CONTROLLER_GET_STATE.name)
         deadline = time.monotonic() + self.args.match_timeout
         while time.monotonic() < deadline:
             if watch.poll() == "active":
@@ -433,30 +427,20 @@ class Bringup:
 
     def start_ros(self):
         import rclpy
-        from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+        from ddarm_idic.ros import qos as Q
         from ddarm_idic.ros.executors import make_executor
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from rclpy.signals import SignalHandlerOptions
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
 
         rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node("bringup")
         # the controller keeps its last ticks of these for late readers (TRANSIENT_LOCAL): the
-        # figures have every tick even when discovery matched us after the first ones
-        from ddarm_idic.ros.qos import RECORD_QOS as qos
+        # figures have every tick even when discovery matched us after the first ones.
         # serialized (raw): the figures need a stamp and three doubles of each of 2 x 250 messages
         # per second of sim time, not message objects (half of bringup's CPU while running)
-        self.node.create_subscription(Vector3Stamped, "/idic/task_error", self.metrics.on_error_raw, qos, raw=True)
-        self.node.create_subscription(WrenchStamped, "/idic/contact_force", self.metrics.on_force_raw, qos,
-                                      raw=True)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.node.create_subscription(MultiDOFJointTrajectory, "/idic/reference",
-                                      self._on_reference, latched)
-        from diagnostic_msgs.msg import DiagnosticStatus
-
-        self.node.create_subscription(DiagnosticStatus, CONTROLLER_STATUS,
-                                      self._on_controller_status, latched)
+        Q.subscription(self.node, T.TASK_ERROR, self.metrics.on_error_raw, raw=True)
+        Q.subscription(self.node, T.CONTACT_FORCE, self.metrics.on_force_raw, raw=True)
+        Q.subscription(self.node, T.REFERENCE, self._on_reference)
+        Q.subscription(self.node, T.CONTROLLER_STATUS, self._on_controller_status)
         # the 250 Hz /idic topics: see ddarm_idic.ros.executors
         self.executor = make_executor()
         self.executor.add_node(self.node)
@@ -496,7 +480,7 @@ class Bringup:
         if late <= 1e-9:
             return
         duration = float(self.args.duration) + late
-        client = self.node.create_client(SetParameters, "/simulator/set_parameters")
+        client = self.node.create_client(SetParameters, T.SIMULATOR_SET_PARAMETERS.name)
         request = SetParameters.Request(parameters=[Parameter(
             name="duration",
             value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=duration),
@@ -522,7 +506,7 @@ class Bringup:
         from rcl_interfaces.srv import SetParameters
 
         self._copies_on = True
-        client = self.node.create_client(SetParameters, "/simulator/set_parameters")
+        client = self.node.create_client(SetParameters, T.SIMULATOR_SET_PARAMETERS.name)
         request = SetParameters.Request(parameters=[Parameter(
             name="driver_rate_copies",
             value=ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=True),

@@ -42,7 +42,7 @@ from ddarm_idic.ros.controller_port import ControllerPort
 from ddarm_idic.ros.conversions import diagnostic_status, reference_from_message
 from ddarm_idic.ros.executors import make_executor
 from ddarm_idic.ros import parameters as P
-from ddarm_idic.ros.qos import COMMAND_QOS, RECORD_QOS
+from ddarm_idic.ros.qos import COMMAND_WRITER_QOS, RECORD_QOS
 from ddarm_idic.ros.rclpy_internal import (
     SubscriptionWaitSet,
     TakeOnlySubscription,
@@ -50,13 +50,14 @@ from ddarm_idic.ros.rclpy_internal import (
 )
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
 from ddarm_idic.runtime.gain_staging import GainStaging
-from ddarm_idic.runtime.parameters import (
+from ddarm_idic.contract import topics as T
+from ddarm_idic.contract.controller import (
     AUTOSTART,
+    MODEL_SOURCE,
     MODEL_SOURCES,
     controller_parameters,
-    law_cross_check,
-    law_in_effect,
 )
+from ddarm_idic.runtime.law_choice import law_cross_check, law_in_effect
 from ddarm_idic.runtime.scheduler import WRENCH_POLL, make_scheduler
 from ddarm_idic.runtime.status import LifecycleStatus
 
@@ -118,7 +119,8 @@ class IdicControllerNode(LifecycleNode):
         self.stats = None  # the tick statistics of the last configuration (the exit line)
         self._owned = []  # (destroy, entity) of what configure created; cleanup destroys them
         self._validation = self.scheduler = None
-        self._status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
+        self._status_pub = self.create_publisher(
+            DiagnosticStatus, T.CONTROLLER_STATUS.private, LATCHED)
         self._lifecycle = LifecycleStatus()  # until configured (then the scheduler's view)
         guard_lifecycle_transitions(self, self._rejected_transition)
 
@@ -240,12 +242,7 @@ class IdicControllerNode(LifecycleNode):
         a later configure reads the value it has)."""
         if self.has_parameter(spec.name):
             return self.get_parameter(spec.name).value
-        return P.declare(
-            self, spec.name, spec.default, spec.description, read_only=spec.read_only,
-            floating_point_range=P.float_range(*spec.float_range) if spec.float_range else None,
-            integer_range=P.int_range(*spec.int_range) if spec.int_range else None,
-            constraints=spec.constraints,
-        )
+        return P.declare_spec(self, spec)
 
     def _configure(self):
         # A parameter whose override cannot be declared stays undeclared, so a later configure
@@ -260,15 +257,7 @@ class IdicControllerNode(LifecycleNode):
             except P.StartupError as exc:
                 self._model_declaration_error = str(exc)
                 raise
-        d = P.declare
-        model_source = self.get_parameter("model_source").value if self.has_parameter(
-            "model_source") else d(
-            self, "model_source", "urdf_path",
-            "where the arm model comes from: urdf_path (the file; empty: the package's) | "
-            "robot_description (the URDF on the robot_description topic, std_msgs/String, "
-            "transient local, as robot_state_publisher serves it)",
-            read_only=True, constraints=" | ".join(MODEL_SOURCES),
-        )
+        model_source = self._declare(MODEL_SOURCE)
         if model_source not in MODEL_SOURCES:
             raise P.StartupError(f"invalid parameter model_source: must be one of {list(MODEL_SOURCES)}")
         if model_source == "robot_description":
@@ -282,7 +271,7 @@ class IdicControllerNode(LifecycleNode):
         order = P.joint_order(arm, joints)  # command[i] = tau[order[i]]
         m, n = arm.m, arm.n
         urdf_limits = arm.effort_limits[order]
-        specs = controller_parameters(arm, joints, urdf_limits.tolist(), self._base_frame_check)
+        specs = controller_parameters(arm, joints, urdf_limits.tolist())
         self._staging = GainStaging()
         self._validation = P.ParameterValidation(
             self, {spec.name: spec.check for spec in specs if spec.check},
@@ -333,7 +322,7 @@ class IdicControllerNode(LifecycleNode):
 
         A reader of its own, waited on outside the executor: configure may run inside the
         executor's ChangeState callback."""
-        sub = TakeOnlySubscription(self, String, "robot_description", LATCHED)
+        sub = TakeOnlySubscription(self, String, T.ROBOT_DESCRIPTION.name, LATCHED)
         topic = sub.topic_name
         start = time.monotonic()
         reported = start
@@ -368,15 +357,6 @@ class IdicControllerNode(LifecycleNode):
                 raise P.StartupError(f"robot_description: {text.replace(urdf.name, 'the URDF')}") from None
         return arm
 
-    def _base_frame_check(self, value):
-        arm = self.arm
-        if value not in arm.frame_names():
-            return f"'{value}' is not a frame of the model"
-        frame = arm.model.frames[arm.model.getFrameId(value)]
-        if frame.parentJoint != 0 or not np.allclose(frame.placement.homogeneous, np.eye(4)):
-            return f"'{value}' must be the fixed root frame of the model ({arm.base_frame})"
-        return None
-
     def _make_interfaces(self, reliability):
         if reliability == "auto":
             # lockstep: a tick state must not be lost; real time: the newest state, never a
@@ -389,15 +369,16 @@ class IdicControllerNode(LifecycleNode):
         scheduler, own = self.scheduler, self._own
         take_only = TakeOnlySubscription.destroy
         self._wrench_sub = own(take_only, TakeOnlySubscription(
-            self, WrenchStamped, "/ft_sensor/wrench", inputs))
+            self, WrenchStamped, T.WRENCH.name, inputs))
         if self.mode == "timer":  # the timer takes the newest state itself: no callback per message
             self._state_sub = own(take_only, TakeOnlySubscription(
-                self, JointState, "/joint_states", inputs))
+                self, JointState, T.JOINT_STATES.name, inputs))
         else:
             self._state_sub = own(self.destroy_subscription, self.create_subscription(
-                JointState, "/joint_states", self._guarded(scheduler.on_state), inputs, raw=True))
+                JointState, T.JOINT_STATES.name, self._guarded(scheduler.on_state), inputs,
+                raw=True))
         own(self.destroy_subscription, self.create_subscription(
-            MultiDOFJointTrajectory, "/idic/reference", self._guarded(self._on_reference), LATCHED))
+            MultiDOFJointTrajectory, T.REFERENCE.name, self._guarded(self._on_reference), LATCHED))
         own(self.destroy_service,
             self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor))
 
@@ -405,19 +386,19 @@ class IdicControllerNode(LifecycleNode):
             return own(self.destroy_publisher, self.create_publisher(msg_type, topic, qos))
 
         # the command a driver acts on: volatile, a driver that joins late must never get old ones
-        self._cmd_pub = pub(Float64MultiArray, "/effort_controller/commands", COMMAND_QOS)
+        self._cmd_pub = pub(Float64MultiArray, T.COMMANDS.name, COMMAND_WRITER_QOS)
         # The record of the run (the stamped command copy and the diagnostics) keeps its last
         # ticks for late readers (ddarm_idic/ros/qos.py): with a volatile writer a fast lockstep
         # run lost its first 0.7-2 s in a recorder that discovery matched after the first ticks.
-        self._cmd_stamped_pub = pub(JointState, "/idic/command", RECORD_QOS)
-        self._error_pub = pub(Vector3Stamped, "/idic/task_error", RECORD_QOS)
+        self._cmd_stamped_pub = pub(JointState, T.COMMAND.name, RECORD_QOS)
+        self._error_pub = pub(Vector3Stamped, T.TASK_ERROR.name, RECORD_QOS)
         # only a task with orientation rows has an orientation error
-        self._orientation_error_pub = (pub(Vector3Stamped, "/idic/orientation_error", RECORD_QOS)
+        self._orientation_error_pub = (pub(Vector3Stamped, T.ORIENTATION_ERROR.name, RECORD_QOS)
                                        if self.arm.has_orientation else None)
-        self._null_pub = pub(Float64MultiArray, "/idic/null_velocity", RECORD_QOS)
-        self._null_ref_pub = pub(Float64MultiArray, "/idic/null_velocity_reference", RECORD_QOS)
-        self._manip_pub = pub(Float64, "/idic/manipulability", RECORD_QOS)
-        self._force_pub = pub(WrenchStamped, "/idic/contact_force", RECORD_QOS)
+        self._null_pub = pub(Float64MultiArray, T.NULL_VELOCITY.name, RECORD_QOS)
+        self._null_ref_pub = pub(Float64MultiArray, T.NULL_VELOCITY_REFERENCE.name, RECORD_QOS)
+        self._manip_pub = pub(Float64, T.MANIPULABILITY.name, RECORD_QOS)
+        self._force_pub = pub(WrenchStamped, T.CONTACT_FORCE.name, RECORD_QOS)
         # the controller's state (lifecycle, ready, reference, input; docs/nodes.md): latched,
         # created with the node (it reports the lifecycle state before configure too)
         steady = Clock(clock_type=ClockType.STEADY_TIME)

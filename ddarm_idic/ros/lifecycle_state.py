@@ -11,12 +11,11 @@ from lifecycle_msgs.srv import GetState
 
 
 class LifecycleStateWatch:
-    """``target``'s state (``/idic_controller``: its ``/idic_controller/get_state``)."""
+    """The state of the managed node whose GetState service is ``service``."""
 
-    def __init__(self, node, target: str):
-        self.target = "/" + target.strip("/")
-        self.service = f"{self.target}/get_state"
-        self._client = node.create_client(GetState, self.service)
+    def __init__(self, node, service: str):
+        self.service = service
+        self._client = node.create_client(GetState, service)
         self._future = None
         self.label = None  # the newest state reported (None: none yet)
 
