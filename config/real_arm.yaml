@@ -4,6 +4,8 @@
 # robot_state_publisher serving robot_description.  Start the controller with
 #   idic_controller --ros-args --params-file config/real_arm.yaml \
 #     -r /ft_sensor/wrench:=/force_torque_sensor_broadcaster/wrench
+# (add -p autostart:=false and drive it with ros2 lifecycle set /idic_controller configure,
+# activate, deactivate: docs/real_arm.md).
 # The fake_arm_driver section is the package's stand-in for that hardware loop (a 1 kHz plant
 # on the wall clock): try everything with it before the arm.
 idic_controller:
@@ -33,6 +35,7 @@ idic_controller:
     stale_timeout_min: 0.05        # s, floor of the stale timeout
     safe_command: hold             # gravity compensation + joint damping (a vertical arm stays up)
     hold_damping: [10.0, 5.0, 1.0] # N m s/rad, joints order
+    stop_ramp_time: 0.1            # s of the safe command after a deactivate, then none
     join_max_speed: 0.55           # m/s, joining a late or far reference
     join_max_acceleration: 3.0     # m/s^2
     join_position_tolerance: 0.001 # m

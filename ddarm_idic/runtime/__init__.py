@@ -14,10 +14,13 @@ module                   decides
 ``tick_rules``           which states are ticks (lockstep rule, realtime period crossing)
 ``scheduler``            per mode, when a tick happens: the lockstep wrench wait, the state held
                          for the reference, the re-sent command; realtime and timer ticks; the
-                         watchdog's action (the safe command while stale)
+                         watchdog's action (the safe command while stale); what is commanded
+                         in each lifecycle state (activate, deactivate)
+``stop_ramp``            which ticks of a deactivated controller still get the safe command
 ``controller_runtime``   the pieces built from the parameters; what every mode does alike (last
                          valid state, force, staged changes, restart, safe command, tick report)
 ``status``               the controller status (ready, state input, reference, wrench publishers)
+                         behind the lifecycle state
 ``latency``              the measured state-to-command latency, the horizon, the predicted state
 ``reference_joiner``     the target: hold point, reference, or the join to it
 ``watchdog``             when the real-time input is stale (missed driver periods, a floor)

@@ -2,7 +2,7 @@
 (0, 10] s) fails configure with the reason (in its log and on ~/status, level ERROR) and stays
 unconfigured, alive, with nothing of a configuration (no command publisher); a second configure
 fails the same way (the override is read when the node starts).  A shutdown from there ends the
-process with code 0."""
+process with code 0.  An ``autostart`` that is not a bool is one error line and exit code 2."""
 
 from diagnostic_msgs.msg import DiagnosticStatus
 
@@ -46,3 +46,10 @@ def test_bad_parameter_file_fails_configure_and_the_node_stays_unconfigured(node
         assert change_state(peer, CTL, "shutdown"), log()
         assert ctl.wait(timeout=60.0) == 0, log()
     assert "Traceback" not in log()
+
+
+def test_autostart_not_a_bool_is_one_error_line(nodes):
+    ctl = nodes.start(CTL, "-p", "autostart:=5")
+    assert ctl.wait(timeout=60.0) == 2, nodes.log_text(ctl)
+    errors = [line for line in nodes.log_text(ctl).splitlines() if "error" in line.lower()]
+    assert len(errors) == 1 and "parameter 'autostart' must be a bool" in errors[0], errors

@@ -18,14 +18,14 @@ from conftest import wait_until
 from lifecycle_client import change_state, lifecycle_state
 from rclpy_peer import RosPeer
 from test_controller_harness import LATCHED, expected_controller, hold_torque
-from ddarm_idic.cli.bringup import CONTROLLER_REMAPPINGS
-from ddarm_idic.nodes.simulator import DRIVER_RATE_STATE_TOPIC
+from ddarm_idic.contract import topics as T
 from ddarm_idic.ros.qos import RECORD_QOS
 
 CTL = "idic_controller"
 PERIOD_NS = 4_000_000
 RAMP_TICKS = 25  # stop_ramp_time 0.1 s (config/ddarm_idic.yaml) at 250 Hz
-REMAPS = [arg for old, new in CONTROLLER_REMAPPINGS for arg in ("-r", f"{old}:={new}")]
+#: the simulated setup's controller inputs (bringup's): the simulator's control-rate copies
+REMAPS = [arg for old, new in T.CONTROLLER_REMAPPINGS for arg in ("-r", f"{old}:={new}")]
 
 
 class Run:
@@ -38,7 +38,7 @@ class Run:
         self.commands = []  # (stamp ns, effort)
         self.lifecycles = []  # the 'lifecycle' value of each status
         node = peer.node
-        node.create_subscription(JointState, DRIVER_RATE_STATE_TOPIC, self._state,
+        node.create_subscription(JointState, T.DRIVER_RATE_STATES.name, self._state,
                                  QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         node.create_subscription(JointState, "/idic/command", self._command, RECORD_QOS)
         node.create_subscription(DiagnosticStatus, f"/{CTL}/status", self._status, LATCHED)
