@@ -178,6 +178,7 @@ class ControllerRuntime:
         self.watchdog = W.StaleWatchdog(self.watchdog.stale_periods, self.watchdog.floor_s)
         self.q = self.dq = None
         self.input_valid = False
+        self.last_state_wall = None
 
     def safe_command(self, elapsed_s: float, q=None, dq=None) -> list:
         """The safe command at the last valid state (or at ``q``, ``dq``), ``elapsed_s`` after

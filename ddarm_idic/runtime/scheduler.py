@@ -231,7 +231,7 @@ class Scheduler:
         wall = self._wall()
         self._report_waits(wall)
         last = self.rt.last_state_wall
-        quiet = last is not None and wall - last >= LOCKSTEP_WAIT_WARNING
+        quiet = last is not None and wall - last >= LOCKSTEP_WAIT_WARNING and self.commanding
         if quiet and (self.mode == "lockstep" or self.sim_time):
             # sim time: a paused (or dead) simulator is not a fault, its time does not move
             # and nothing measured on the wall clock may change the run: warn only
