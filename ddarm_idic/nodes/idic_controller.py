@@ -118,7 +118,7 @@ class IdicControllerNode(LifecycleNode):
         self.transition_error = ""  # why the last transition failed
         self.stats = None  # the tick statistics of the last configuration (the exit line)
         self._owned = []  # (destroy, entity) of what configure created; cleanup destroys them
-        self._validation = self.scheduler = None
+        self._validation = self.scheduler = self.runtime = None
         self._status_pub = self.create_publisher(
             DiagnosticStatus, T.CONTROLLER_STATUS.private, LATCHED)
         self._lifecycle = LifecycleStatus()  # until configured (then the scheduler's view)
@@ -420,9 +420,13 @@ class IdicControllerNode(LifecycleNode):
 
     def _guarded(self, callback):
         """``callback``, quiet when the context is shut down while it runs (an external
-        shutdown): the rcl context turns invalid before rclpy's ``ok()`` says so."""
+        shutdown): the rcl context turns invalid before rclpy's ``ok()`` says so.  A call of a
+        configuration that cleanup, shutdown or error processing released (the executor had it
+        queued: its readers are gone) is dropped."""
+        configuration = self.scheduler
+
         def run(*args):
-            if not self.context.ok():
+            if not self.context.ok() or self.scheduler is not configuration:
                 return
             try:
                 callback(*args)
@@ -450,6 +454,9 @@ class IdicControllerNode(LifecycleNode):
 
     def _on_zero_ft_sensor(self, request, response):
         """~/zero_ft_sensor: the mean of the recent valid wrenches becomes ft_bias."""
+        if self.runtime is None:  # a request the executor had queued before a cleanup
+            response.success, response.message = False, "not configured"
+            return response
         bias, frame, count = self.runtime.wrench.bias_from_recent()
         if bias is None:
             response.success, response.message = False, f"not zeroed: {frame}"

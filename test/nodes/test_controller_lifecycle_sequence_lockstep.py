@@ -6,6 +6,7 @@ the arm where it is (computed here by the core from the simulator's state at tha
 sim time (ceil(0.1 s / 4 ms) = 25 ticks), then none (the simulator waits at the next tick); the
 shutdown ends the process with code 0 and nothing more is commanded.  ~/status shows each state."""
 
+import re
 import threading
 import time
 
@@ -25,6 +26,7 @@ CTL = "idic_controller"
 PERIOD_NS = 4_000_000
 RAMP_TICKS = 25  # stop_ramp_time 0.1 s (config/ddarm_idic.yaml) at 250 Hz
 #: the simulated setup's controller inputs (bringup's): the simulator's control-rate copies
+STOPPED = re.compile(r"stopped: (\d+) safe command\(s\) over 0\.1 s")
 REMAPS = [arg for old, new in T.CONTROLLER_REMAPPINGS for arg in ("-r", f"{old}:={new}")]
 
 
@@ -65,12 +67,10 @@ class Run:
         with self.lock:
             return len(self.commands)
 
-    def quiet(self, seconds):
-        """Wait until no command arrived for ``seconds`` (the controller has stopped)."""
-        count = -1
-        while self.count() != count:
-            count = self.count()
-            time.sleep(seconds)
+    def zeros(self, since):
+        """How many commands from index ``since`` on were exactly zero (zero_torque)."""
+        with self.lock:
+            return sum(1 for _, c in self.commands[since:] if not c.any())
 
 
 def hold_error(run, core, index):
@@ -110,18 +110,22 @@ def test_lifecycle_sequence_against_the_lockstep_simulator(nodes, ros_env):
         moving = run.count()
         assert change_state(peer, CTL, "deactivate"), log()
         assert lifecycle_state(peer, CTL) == "inactive"
-        run.quiet(1.0)
+        # the node's own line when the stop is over, then every command it published before
+        assert wait_until(lambda: STOPPED.search(log()), 60.0), log()
+        sent = int(STOPPED.search(log()).group(1))
+        assert wait_until(lambda: run.zeros(moving) == sent, 30.0), (run.zeros(moving), sent)
+        time.sleep(1.0)  # the window of a negative check: nothing after the stop
         with run.lock:
             after = list(run.commands)
-        first_safe = next(i for i, (_, c) in enumerate(after) if not c.any())
-        assert first_safe >= moving, (first_safe, moving)  # received before the request: computed
+        assert sent == RAMP_TICKS and run.zeros(moving) == sent
+        # (those received before the request was sent were published before it: not counted)
+        first_safe = next(i for i, (_, c) in enumerate(after) if i >= moving and not c.any())
         safe = after[first_safe:]
         assert all(not c.any() for _, c in safe), "a computed command after the deactivation"
         assert [s for s, _ in safe] == [safe[0][0] + k * PERIOD_NS for k in range(RAMP_TICKS)]
         assert after[first_safe - 1][1].any()  # the circle was being commanded before
         stopped_at = safe[-1][0] + PERIOD_NS  # the tick the simulator waits at: no command
         assert run.newest_state() == stopped_at, (run.newest_state(), stopped_at)
-        assert "stopped: 25 safe command(s) over 0.1 s" in log()
 
         # activate again: the hold where the arm coasted to (the circle is forgotten)
         count = run.count()
