@@ -125,8 +125,7 @@ class Scheduler:
             self.logger.info(
                 f"deactivating: the safe command ({kind}) for {stop_ramp_time:g} s "
                 f"(stop_ramp_time, {self._ramp_clock}), then no command")
-            if self.ramp.end_ns is not None:
-                self.view.stopping_until_s = self.ramp.end_ns * 1e-9
+            self.view.stopping_s = float(stop_ramp_time)
         else:
             self.logger.info("deactivated: nothing was commanded since the activation")
         self.port.publish_status(self.view)
@@ -159,7 +158,7 @@ class Scheduler:
         self.logger.info(
             f"stopped: {ramp.commands} safe command(s) over {ramp.duration_ns * 1e-9:g} s "
             "(stop_ramp_time); no command until the next activation")
-        self.view.stopping_until_s = None
+        self.view.stopping_s = None
         self.port.publish_status(self.view)
 
     # ------------------------------------------------------------------ inputs

@@ -74,8 +74,8 @@ class LifecycleStatus:
     """What ``~/status`` shows of a managed controller: the ``lifecycle`` state first, then the
     :class:`ControllerStatus` fields once configured (``controller``: None before).
 
-    ``stopping_until_s``: while a deactivated controller sends its stop ramp (the safe command),
-    when that ends (s, the ramp's clock); ``error``: why the last transition failed (level
+    ``stopping_s``: while a deactivated controller sends its stop ramp (the safe command), its
+    duration (``stop_ramp_time``, s); ``error``: why the last transition failed (level
     ``error`` until a transition succeeds).  Active, the message and level are the
     controller's own.
     """
@@ -83,7 +83,7 @@ class LifecycleStatus:
     def __init__(self, controller=None, state: str = "unconfigured"):
         self.controller = controller
         self.state = state
-        self.stopping_until_s = None
+        self.stopping_s = None
         self.error = ""
 
     def set_state(self, state: str, error: str = ""):
@@ -91,7 +91,7 @@ class LifecycleStatus:
             raise ValueError(f"lifecycle state must be one of {LIFECYCLE_STATES}, got {state!r}")
         self.state, self.error = state, error
         if state != "inactive":
-            self.stopping_until_s = None
+            self.stopping_s = None
 
     @property
     def level(self) -> str:
@@ -106,9 +106,9 @@ class LifecycleStatus:
         if self.state == "active" and self.controller is not None:
             return self.controller.message
         if self.state == "inactive":
-            if self.stopping_until_s is not None:
-                return (f"inactive: stopping, the safe command until t = "
-                        f"{self.stopping_until_s:.6f} s (stop_ramp_time), then none")
+            if self.stopping_s is not None:
+                return (f"inactive: stopping, the safe command for {self.stopping_s:g} s "
+                        "(stop_ramp_time), then none")
             return "inactive: not commanding (activate: hold the arm where it is)"
         if self.state == "unconfigured":
             return (f"unconfigured: {self.error}" if self.error

@@ -45,6 +45,9 @@ def test_lockstep_lifecycle_counts_sim_time_only():
 
     scheduler.deactivate(0.1)
     assert scheduler.rt.joiner.reference is None and scheduler.status.reference == "none"
+    level, message, values = port.statuses[-1]
+    assert values["lifecycle"] == "inactive" and values["reference"] == "none"
+    assert message.startswith("inactive: stopping, the safe command for 0.1 s")
     stamps = [k * PERIOD_NS for k in range(10, 40)]
     for stamp in stamps:
         wall.now += 5.0  # however long each tick takes on the wall clock
@@ -54,6 +57,7 @@ def test_lockstep_lifecycle_counts_sim_time_only():
     assert all(c == [0.0, 0.0, 0.0] for _, c in safe)  # zero_torque
     assert "stopped: 25 safe command(s) over 0.1 s" in logger.text()
     assert scheduler.view.state == "inactive" and not scheduler.commanding
+    assert port.statuses[-1][1].startswith("inactive: not commanding")
     assert scheduler.held[1] == stamps[25] + 4 * PERIOD_NS  # the newest state, held
 
     q1, dq1 = Q0 + 0.02, DQ0 * 0.5

@@ -18,10 +18,11 @@ def test_lifecycle_view():
     view = LifecycleStatus(controller, "inactive")
     assert [k for k, _ in view.values()] == ["lifecycle", *KEYS]
     assert view.message.startswith("inactive: not commanding")
-    view.stopping_until_s = 2.236
-    assert "the safe command until t = 2.236000 s" in view.message
+    view.stopping_s = 0.1
+    assert view.message == ("inactive: stopping, the safe command for 0.1 s (stop_ramp_time), "
+                            "then none")
     view.set_state("active")
-    assert view.stopping_until_s is None
+    assert view.stopping_s is None
     assert view.message == controller.message and view.level == "ok"
     controller.set(state_input="stale")
     assert view.level == "warn" and view.message == controller.message
