@@ -54,6 +54,8 @@ idic_controller:
     Kd: [900.0, 900.0, 900.0, 30.0, 30.0, 10.0]
     beta_N: 20.0                   # section 5
     kappa: 100.0                   # section 5; 0: null motion only damped
+    gain_ramp_time: 0.5            # s of tick time a runtime gain change is ramped over; 0: a step
+    impedance_frame: base          # read-only: base | end_effector (Bd, Kd rotated with the hand)
     objective: manipulability      # read-only: manipulability | joint_centre | joint_limits
     null_basis: weighted           # V^T H V = I
     controller_law: idic           # read-only: idic | identity_weighting | projected_osc | no_null_control
@@ -73,6 +75,10 @@ idic_controller:
     join_velocity_tolerance: 0.01  # m/s
     ft_sign: on_environment        # on_environment (the simulator's) | on_sensor
     ft_bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # subtracted from every wrench; ~/zero_ft_sensor
+    target_max_velocity: [0.25, 1.0]      # ~/target_pose, ~/target_twist: m/s, rad/s (norms)
+    target_max_acceleration: [1.0, 4.0]   # m/s^2, rad/s^2
+    target_max_jerk: [10.0, 40.0]         # m/s^3, rad/s^3
+    twist_timeout: 0.1             # s without a ~/target_twist before the reference comes to rest
     input_reliability: auto        # auto (lockstep: reliable, else best_effort) | reliable | best_effort
 
 trajectory:

@@ -11,11 +11,14 @@ import numpy as np
 
 from ddarm_idic.core.controller import WEIGHTINGS
 from ddarm_idic.core.decomposition import BASES
+from ddarm_idic.core.impedance_frame import IMPEDANCE_FRAMES, frame_unavailable
 from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAWS
 from ddarm_idic.core.objectives import OBJECTIVES
+from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair
 from ddarm_idic.runtime.gain_staging import MAX_GAIN, gain_check
 from ddarm_idic.runtime.safe_command import SAFE_COMMANDS
 from ddarm_idic.runtime.stop_ramp import MAX_STOP_RAMP_TIME
+from ddarm_idic.runtime.target_stream import TWIST_TIMEOUT_S, StreamLimits
 from ddarm_idic.runtime.wrench_intake import FT_SIGNS
 
 from .parameters import Spec, finite_list, in_range, integer_in, one_of, per_joint
@@ -29,6 +32,21 @@ WEIGHTING_VALUES = ("",) + WEIGHTINGS
 #: Sanity bounds of hold_damping (N m s/rad) and ft_bias (N, N m).
 MAX_DAMPING = 1e6
 MAX_BIAS = 1e6
+#: Range of twist_timeout (s).
+TWIST_TIMEOUT_RANGE = (0.0, 60.0)
+
+
+def target_limit_spec(name, what, units):
+    """The Spec of target_max_<name> (the streamed targets' limits): two values, translation
+    then rotation."""
+    low, high = LIMIT_RANGES[name]
+    return Spec(
+        f"target_max_{name}", [float(v) for v in getattr(StreamLimits(), name)],
+        f"streamed targets (~/target_pose, ~/target_twist): {what} limits of the reference, "
+        f"translation ({units[0]}) then rotation ({units[1]}), norms; used from the next plan, "
+        "from the current reference state (no jump)",
+        lambda value: check_limit_pair(name, value),
+        constraints=f"2 values, each in [{low:g}, {high:g}]")
 
 #: Declared before the model is loaded (it says where the model comes from).
 MODEL_SOURCE = Spec(
@@ -55,6 +73,16 @@ def root_frame_check(arm):
         if frame.parentJoint != 0 or not np.allclose(frame.placement.homogeneous, np.eye(4)):
             return f"'{value}' must be the fixed root frame of the model ({arm.base_frame})"
         return None
+
+    return check
+
+
+def frame_check(arm):
+    """impedance_frame: one of IMPEDANCE_FRAMES; end_effector needs task rows closed under R."""
+
+    def check(value):
+        why = one_of(IMPEDANCE_FRAMES)(value)
+        return why or (frame_unavailable(arm) if value == "end_effector" else None)
 
     return check
 
@@ -97,6 +125,14 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
         S("kappa", 100.0, "gain kappa of the objective's gradient in the null velocity "
           "reference (section 5); 0: null motion only damped", in_range(0.0, MAX_GAIN),
           range=(0.0, MAX_GAIN), constraints=">= 0"),
+        S("gain_ramp_time", 0.5, "s of tick time (sim time in lockstep) over which a runtime "
+          "change of alpha, Bd, Kd, beta_N, kappa is ramped (3 tau^2 - 2 tau^3, SPD throughout; "
+          "a change during a ramp restarts it from the current gains); 0: a step at the next tick",
+          in_range(0.0, 60.0), range=(0.0, 60.0)),
+        S("impedance_frame", "base", "frame of Bd and Kd: base | end_effector (on the hand's axes, "
+          "rotated into the base at every tick, K = R K_ee R^T, R the task rows of diag(R_ee, "
+          "R_ee); needs task rows R maps onto themselves)", frame_check(arm), True,
+          constraints=" | ".join(IMPEDANCE_FRAMES)),
         S("objective", "manipulability", "secondary objective whose gradient the null motion "
           "climbs (x_Nd' = kappa Lambda_N^-1 V^T grad p): manipulability (the paper's) | "
           "joint_centre (the joints toward mid-range) | joint_limits (away from the URDF limits)",
@@ -163,6 +199,12 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
         S("ft_bias", [0.0] * 6, "sensor bias subtracted from every wrench (fx fy fz tx ty tz, "
           "in its own frame); set by ~/zero_ft_sensor", finite_list(6, MAX_BIAS),
           constraints=f"6 values within +-{MAX_BIAS:g}"),
+        target_limit_spec("velocity", "speed", ("m/s", "rad/s")),
+        target_limit_spec("acceleration", "acceleration", ("m/s^2", "rad/s^2")),
+        target_limit_spec("jerk", "jerk", ("m/s^3", "rad/s^3")),
+        S("twist_timeout", TWIST_TIMEOUT_S, "~/target_twist: s (of the tick clock: sim time in "
+          "lockstep) without a twist after which the reference comes to rest within the limits",
+          in_range(*TWIST_TIMEOUT_RANGE, low_open=True), range=TWIST_TIMEOUT_RANGE),
         S("input_reliability", "auto", "QoS reliability of the /joint_states and "
           "/ft_sensor/wrench subscriptions: auto (reliable in lockstep, best_effort otherwise: "
           "the newest state, not a backlog) | reliable | best_effort (matches any publisher)",

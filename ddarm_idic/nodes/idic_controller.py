@@ -48,6 +48,7 @@ from ddarm_idic.ros.rclpy_internal import (
     TakeOnlySubscription,
     guard_lifecycle_transitions,
 )
+from ddarm_idic.ros.target_inputs import TARGET_QOS, TargetInputs
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
 from ddarm_idic.runtime.gain_staging import GainStaging
 from ddarm_idic.contract import topics as T
@@ -197,8 +198,9 @@ class IdicControllerNode(LifecycleNode):
         if not self.quiet:
             self.get_logger().info(
                 "active: commanding, holding the end-effector where the arm is at the next valid "
-                "JointState" + (" (or joining the reference received meanwhile)"
-                                if self.runtime.joiner.reference is not None else ""))
+                "JointState" + (" (or joining the input received meanwhile)"
+                                if self.runtime.joiner.reference is not None
+                                or self.runtime.source.pending is not None else ""))
 
     def _deactivate(self):
         self.scheduler.deactivate(float(self.get_parameter("stop_ramp_time").value))
@@ -379,6 +381,10 @@ class IdicControllerNode(LifecycleNode):
                 raw=True))
         own(self.destroy_subscription, self.create_subscription(
             MultiDOFJointTrajectory, T.REFERENCE.name, self._guarded(self._on_reference), LATCHED))
+        # ~/target_pose, ~/target_twist, ~/wrench_reference (docs/nodes.md, "Driving the arm")
+        for msg_type, topic, callback in TargetInputs(self.runtime).topics:
+            own(self.destroy_subscription, self.create_subscription(
+                msg_type, topic, self._guarded(callback), TARGET_QOS))
         own(self.destroy_service,
             self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor))
 

@@ -22,14 +22,17 @@ from ddarm_idic.core.laws import LAW_DESCRIPTIONS, ImpedanceGains, TaskReference
 from . import watchdog as W
 from .command_shaper import CommandShaper
 from .control_loop import ControlLoop
-from .gain_staging import GainStaging, gain_matrix, gains_with
+from .gain_staging import GainRamp, GainStaging, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
+from .force_reference import ForceReference
 from .law_choice import law_in_effect, reachable_laws
 from .reference_joiner import ReferenceJoiner, describe
+from .reference_source import describe_stream_event, describe_switch
 from .safe_command import SafeCommand
 from .state_intake import JointStateIntake, StatePeriod
 from .statistics import TickStatistics
+from .target_stream import StreamLimits, TargetStream
 from .task_targets import joiner_dimension
 from .wrench_intake import WrenchIntake
 
@@ -39,6 +42,15 @@ LOG_INTERVAL = 1.0
 SLOW_TICK = 0.05
 #: Parameters that change the impedance gains.
 GAIN_NAMES = frozenset({"alpha", "Bd", "Kd", "beta_N", "kappa"})
+#: The streamed target's limit parameters and the StreamLimits field of each.
+STREAM_LIMITS = {"target_max_velocity": "velocity", "target_max_acceleration": "acceleration",
+                 "target_max_jerk": "jerk"}
+
+
+def stream_limits(values: dict, base: StreamLimits = StreamLimits()) -> StreamLimits:
+    """``base`` with the target_max_* values among ``values`` (pairs: translation, rotation)."""
+    return StreamLimits(**{field: tuple(float(v) for v in values.get(name, getattr(base, field)))
+                           for name, field in STREAM_LIMITS.items()})
 
 
 class LawUnavailable(ValueError):
@@ -79,8 +91,13 @@ class ControllerRuntime:
         self.shaper = CommandShaper(order, self.period_ns * 1e-9, v["torque_rate_limit"])
         self.safe = SafeCommand(arm, v["safe_command"], self.model_order(v["hold_damping"]),
                                 self.model_order(v["torque_limits"]))
+        self.ramp = GainRamp(self.controller.gains, round(v["gain_ramp_time"] * 1e9))
+        self.stream = TargetStream(arm.task_axes, stream_limits(v), v["twist_timeout"])
+        self.force_reference = ForceReference(arm, v["base_frame"])
         self.loop = ControlLoop(arm, self.controller, self.joiner, self.shaper, self.safe,
-                                StatePredictor(arm))
+                                StatePredictor(arm), self.ramp, v["impedance_frame"],
+                                self.stream, self.force_reference, v["base_frame"])
+        self.source = self.loop.source
         self.intake = JointStateIntake(joints, order, arm.n)
         self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"])
         self.watchdog = W.StaleWatchdog(v["stale_periods"], v["stale_timeout_min"])
@@ -133,9 +150,16 @@ class ControllerRuntime:
     def report(self, result, stamp, arrival, latency):
         """What a tick (a :class:`~ddarm_idic.runtime.control_loop.TickResult`) tells the log
         and the statistics; ``arrival``: its state callback (``perf`` clock, s)."""
+        if result.switch is not None:
+            self.logger.info(describe_switch(result.switch))
         if result.event is not None:
             self.stats.joins += result.event.plan is not None
             self.logger.info(describe(result.event))
+        if result.stream_event is not None:
+            self.logger.info(describe_stream_event(result.stream_event, self.stream.twist_timeout))
+        if self.source.tick_rejection is not None:
+            self.log("stream-refused", "error", self.source.tick_rejection)
+            self.source.tick_rejection = None
         if result.failure is not None:
             self.stats.safe_commands += 1
             self.log(result.failure.split()[0], "error",
@@ -161,8 +185,9 @@ class ControllerRuntime:
     def restart(self, why):
         """A new tick sequence (a restarted driver): forget what belonged to the old one."""
         self.logger.info(f"{why}: restarting the tick sequence")
-        self.joiner.resume(after_stale=False)
+        self.source.resume(after_stale=False)
         self.controller.reset()
+        self.ramp.finish(restart=True)
         self.latency.reset()
         self.state_period.reset()
         self.shaper.last[:] = 0.0
@@ -171,8 +196,9 @@ class ControllerRuntime:
         """A new activation (docs/nodes.md "Lifecycle"): the next valid state is the first, its
         pose the hold target (or the start of the join to a reference received meanwhile), as
         at the node's start; the command rate limit ramps from the last command sent."""
-        self.joiner.resume(after_stale=False)
+        self.source.resume(after_stale=False)
         self.controller.reset()
+        self.ramp.finish(restart=True)
         self.latency.reset()
         self.state_period.reset()
         self.watchdog = W.StaleWatchdog(self.watchdog.stale_periods, self.watchdog.floor_s)
@@ -195,9 +221,16 @@ class ControllerRuntime:
         staged = self.staging.take()
         if not staged:
             return
-        ctl = self.controller
+        ramp, note = self.ramp, ""
+        if "gain_ramp_time" in staged:  # first: it times a gain change set with it
+            ramp.ramp_time_ns = round(staged["gain_ramp_time"] * 1e9)
         if staged.keys() & GAIN_NAMES:
-            ctl.gains = gains_with(ctl.gains, staged, self.arm.m)
+            if ramp.ramp_time_ns > 0:
+                note = (f" (gains ramped over {ramp.ramp_time_ns * 1e-9:g} s"
+                        + (", from the gains of the ramp in progress)" if ramp.ramping else ")"))
+            ramp.set_target(gains_with(ramp.target, staged, self.arm.m))
+        if staged.keys() & STREAM_LIMITS.keys():  # validated: from the next plan, no jump
+            self.stream.set_limits(stream_limits(staged, self.stream.limits))
         setters = {
             "weighting": self._set_weighting,
             "torque_limits": self._set_torque_limits,
@@ -215,12 +248,13 @@ class ControllerRuntime:
             "join_velocity_tolerance": lambda v: setattr(self.joiner, "velocity_tolerance", v),
             "ft_sign": self.wrench.set_sign,
             "ft_bias": self.wrench.set_bias,
+            "twist_timeout": self.stream.set_twist_timeout,
         }
         for name, value in staged.items():
             if name in setters:
                 setters[name](value)
         self.update_wrench_age()
-        self.logger.info(f"applied {sorted(staged)}")
+        self.logger.info(f"applied {sorted(staged)}{note}")
 
     def warn_weighting_deprecated(self, weighting):
         law = law_in_effect(self.controller_law, weighting)[0]

@@ -1,6 +1,6 @@
 """runtime.scheduler, lockstep lifecycle: an inactive controller commands nothing and holds the
 newest state (the simulator waits at it); the activation ticks on it, holding the arm where it
-is; a deactivation forgets the reference and sends the safe command at the ticks of the next
+is; a deactivation forgets the reference (a streamed target, a wrench reference) and sends the safe command at the ticks of the next
 stop_ramp_time of sim time (the first after the request included: ceil(T / period) of them)
 whatever the wall clock does, then none (that tick is held for the next activation, which holds
 the arm where it is then).  A tick waiting for its wrench at the request gets the safe command."""
@@ -39,14 +39,23 @@ def test_lockstep_lifecycle_counts_sim_time_only():
     assert port.statuses[-1][2]["lifecycle"] == "active"
 
     scheduler.on_reference(reference(), 0)  # a reference: the arm is joined to it
-    for k in range(1, 10):
+    for k in range(1, 5):
         scheduler.on_state(port.state(k * PERIOD_NS))
+    rt = scheduler.rt
+    # then a streamed target pose drives, pressing with a wrench reference
+    assert rt.source.offer_pose("base_link", (0.3, 0.05, 0.0), (0.0, 0.0, 0.0, 1.0)) is None
+    assert rt.force_reference.offer("base_link", (5.0, 0.0, 0.0), (0.0, 0.0, 0.0)) is None
+    for k in range(5, 10):
+        scheduler.on_state(port.state(k * PERIOD_NS))
+    assert rt.source.source == "target_pose" and scheduler.status.source == "target_pose"
     assert len(port.commands) == 10 and all(any(c) for _, c in port.commands)
 
     scheduler.deactivate(0.1)
-    assert scheduler.rt.joiner.reference is None and scheduler.status.reference == "none"
+    assert rt.joiner.reference is None and scheduler.status.reference == "none"
+    assert rt.source.source == "reference" and not rt.force_reference.active
     level, message, values = port.statuses[-1]
     assert values["lifecycle"] == "inactive" and values["reference"] == "none"
+    assert values["source"] == "reference"
     assert message.startswith("inactive: stopping, the safe command for 0.1 s")
     stamps = [k * PERIOD_NS for k in range(10, 40)]
     for stamp in stamps:
