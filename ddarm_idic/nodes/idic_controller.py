@@ -107,8 +107,9 @@ class IdicControllerNode(LifecycleNode):
     transition, any other exception goes to error processing; both are logged with the reason).
     """
 
-    def __init__(self, stop_requested=lambda: False, **kwargs):
+    def __init__(self, stop_requested=lambda: False, freeze_gc=False, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
+        self._freeze_gc = freeze_gc  # the process's node (main): gc.freeze() after a configure
         P.declare_use_sim_time(self, True)  # the simulator's clock unless told otherwise
         self.autostart = self._declare(AUTOSTART)
         self._model_declaration_error = None  # the model parameters could not all be declared
@@ -317,7 +318,8 @@ class IdicControllerNode(LifecycleNode):
         )
         if not self.quiet:
             self._publish_lifecycle("inactive")
-            gc.freeze()  # as main() does after an autostart (see there)
+            if self._freeze_gc:
+                gc.freeze()  # as main() does after an autostart (see there)
 
     def _wait_for_robot_description(self) -> str:
         """The URDF XML from ``robot_description`` (waits for it; Ctrl-C stops the wait).
@@ -491,7 +493,7 @@ def main(args=None):
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
-        node = IdicControllerNode(stop_requested=lambda: bool(stop))
+        node = IdicControllerNode(stop_requested=lambda: bool(stop), freeze_gc=True)
         if node.autostart:
             code = autostart(node)
             if code is not None:
