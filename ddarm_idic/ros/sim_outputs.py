@@ -32,6 +32,8 @@ class SimOutputs:
         self.system_clock = system_clock
         self.wrench_frame_id = arm.frame_id(wrench_frame)
         self.driver_rate_copies = True
+        # a simulated arm with a tool: the wrench is its sensor's at every step (sensor_force)
+        self.tool = sim.payload is not None and not sim.payload.empty
         self.stamp_offset_ns = 0
         self.stamp_ns = 0  # the stamp of the current step's messages
         self.state = joint_state_template(arm.joint_names)
@@ -57,7 +59,9 @@ class SimOutputs:
         CDR_STAMP.pack_into(state.buffer, state.stamp_offset, sec, nanosec)
         CDR_STAMP.pack_into(wrench.buffer, wrench.stamp_offset, sec, nanosec)
         force = sim.force
-        if any(force.tolist()):  # ~10x cheaper than ndarray.any() for m = 2
+        if self.tool:
+            self._sensor(force, sim.step_count)
+        elif any(force.tolist()):  # ~10x cheaper than ndarray.any() for m = 2
             self._contact(force, sim.step_count)
         elif self._force_nonzero:
             self._force_vector[:] = 0.0
@@ -79,6 +83,17 @@ class SimOutputs:
         # the contact's force on the environment in the base frame (3), whatever the task rows
         rotation = frame_rotation(self.arm, self.sim.q, self.wrench_frame_id)
         self._force_vector[:] = rotation.T @ self.sim.contact_force
+        self._force_nonzero = True
+
+    def _sensor(self, force, step):
+        """With a tool: the contact's bookkeeping, and the wrench its sensor reads (the contact
+        force plus the force that holds and accelerates the tool) in wrench_frame."""
+        if any(force.tolist()):
+            counts = self.counts
+            counts.peak_force = max(counts.peak_force, float(np.sqrt(force @ force)))
+            if counts.first_contact_ns is None:
+                counts.first_contact_ns = step * self.dt_ns
+        self._force_vector[:] = self.sim.sensor_force(self.wrench_frame_id)
         self._force_nonzero = True
 
     def driver_rate(self):

@@ -1,4 +1,5 @@
-"""Gain staging: validated runtime parameter changes, applied together at the next tick.
+"""Gain staging: validated runtime parameter changes, applied together at the next tick, and
+the ramp of a changed payload (:class:`PayloadRamp`).
 
 Decides whether a new gain is acceptable and when it takes effect.  The checks are
 plain functions ``value -> None | reason`` (the node's set-parameters callback calls
@@ -19,6 +20,7 @@ import threading
 import numpy as np
 
 from ddarm_idic.core.laws import ImpedanceGains
+from ddarm_idic.core.payload import Payload, blend, payload_problem
 
 #: Sanity bound on the eigenvalues of Bd and Kd (N s/m, N/m) and on beta_N, kappa.
 MAX_GAIN = 1e9
@@ -168,3 +170,71 @@ class GainRamp:
         self._start = self._start_ns = None
         if restart:
             self._ticked = False
+
+
+def payload_check(field: str):
+    """The check of ``payload_mass`` / ``payload_com`` / ``payload_inertia`` on its own (the
+    other two at their neutral values): :func:`ddarm_idic.core.payload.payload_problem`."""
+    def check(value):
+        if field == "mass":
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                return f"must be a number, got {value!r}"
+            return payload_problem(value, (0.0,) * 3, (0.0,) * 6)
+        values = list(value)
+        if not all(isinstance(v, float) for v in values):
+            return f"must be numbers, got {values}"
+        if field == "com":
+            return payload_problem(0.0, values, (0.0,) * 6)
+        return payload_problem(0.0, (0.0,) * 3, values)
+
+    return check
+
+
+class PayloadRamp:
+    """The payload on ``carrier`` (:class:`ddarm_idic.core.payload.PayloadCarrier`), ramped like
+    the gains (:class:`GainRamp`): a new target is reached over ``ramp_time_ns`` of tick time
+    along :func:`ramp_fraction`, blend(start, target, s), starting at the first tick that sees it
+    from the payload on the model then (a change during a ramp restarts it from there); 0: at
+    once.  A tick time before the ramp's start (a restarted driver) starts it again there."""
+
+    def __init__(self, carrier, payload: Payload, ramp_time_ns: int = 0):
+        self.carrier = carrier
+        self.ramp_time_ns = int(ramp_time_ns)
+        self.start = self.target = payload
+        self._t0 = None
+        carrier.set(payload)
+
+    @property
+    def ramping(self) -> bool:
+        return self.start is not self.target
+
+    def change(self, payload: Payload):
+        """A new target, ramped to from the payload on the model now."""
+        self.start, self.target, self._t0 = self.carrier.payload, payload, None
+        if self.ramp_time_ns <= 0:
+            self.finish()
+
+    def finish(self):
+        """The target at once (a new tick sequence: nothing to bump from)."""
+        self.start = self.target
+        self.carrier.set(self.target)
+
+    def at(self, t_ns: int) -> Payload:
+        """The payload at tick time ``t_ns`` (the first call after a change starts the ramp)."""
+        if self.start is self.target:
+            return self.target
+        if self._t0 is None:
+            self._t0 = int(t_ns)
+        elif t_ns < self._t0:  # time went back: blend on from where it is
+            self.start, self._t0 = self.carrier.payload, int(t_ns)
+        tau = (int(t_ns) - self._t0) / self.ramp_time_ns
+        if tau >= 1.0:
+            self.start = self.target
+            return self.target
+        return blend(self.start, self.target, ramp_fraction(tau))
+
+    def apply(self, t_ns: int):
+        """Put the payload of ``t_ns`` on the model (only when it changed)."""
+        payload = self.at(t_ns)
+        if payload != self.carrier.payload:
+            self.carrier.set(payload)
