@@ -18,6 +18,7 @@ from ddarm_idic.core.payload import MAX_PAYLOAD_COM, MAX_PAYLOAD_MASS
 from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair
 from ddarm_idic.runtime.gain_staging import MAX_GAIN, gain_check, payload_check
 from ddarm_idic.runtime.safe_command import SAFE_COMMANDS
+from ddarm_idic.runtime.stop_ramp import MAX_STOP_RAMP_TIME
 from ddarm_idic.runtime.target_stream import TWIST_TIMEOUT_S, StreamLimits
 from ddarm_idic.runtime.wrench_intake import FT_SIGNS
 
@@ -56,6 +57,13 @@ MODEL_SOURCE = Spec(
     one_of(MODEL_SOURCES), True, constraints=" | ".join(MODEL_SOURCES))
 
 
+#: Declared when the node is created, before any configure (the rest: at configure).
+AUTOSTART = Spec(
+    "autostart", True, "configure and activate when the node starts (what ros2 run always "
+    "did); false: a managed start, the node waits unconfigured for ros2 lifecycle set "
+    "configure, activate (docs/nodes.md Lifecycle)", read_only=True)
+
+
 def root_frame_check(arm):
     """The check of ``base_frame``: the model's fixed root frame."""
 
@@ -91,6 +99,7 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
         "defaults fit m = 2 only (a pose task needs 6 or 36 values)")
     S = Spec
     return [
+        AUTOSTART,
         S("base_frame", "base_link", "frame of the task coordinates, the reference and the "
           "published errors/forces; must be the model's fixed root frame "
           f"({arm.base_frame})", base_frame_check or root_frame_check(arm), True),
@@ -169,6 +178,10 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
           "hold safe command", per_joint(joints, [MAX_DAMPING] * n, "damping", allow_zero=True,
                                          upper_name="the sanity bound"),
           constraints=f"{n} values in [0, {MAX_DAMPING:g}]"),
+        S("stop_ramp_time", 0.1, "deactivate: s during which every tick still gets the safe "
+          "command (at least one), then no command (lockstep: sim time of the tick stamps; "
+          "realtime/timer: the watchdog's clock)", in_range(0.0, MAX_STOP_RAMP_TIME, low_open=True),
+          range=(0.0, MAX_STOP_RAMP_TIME), constraints=f"0 < s <= {MAX_STOP_RAMP_TIME:g}"),
         S("join_max_speed", 0.55, "task speed limit (m/s) of a join to a late, far or new "
           "reference (the target's own speed at the join's ends is allowed); with orientation "
           "rows on the norm of (v, rotation-vector rate), m/s and rad/s together",

@@ -147,3 +147,12 @@ TRAJECTORY_START = Service("/trajectory/start", "std_srvs/srv/Trigger", "traject
 ZERO_FT_SENSOR = Service("~/zero_ft_sensor", "std_srvs/srv/Trigger", "idic_controller")
 SIMULATOR_SET_PARAMETERS = Service("/simulator/set_parameters",
                                    "rcl_interfaces/srv/SetParameters", "simulator")
+#: the managed controller's lifecycle (rclpy.lifecycle; docs/nodes.md "Lifecycle")
+CONTROLLER_NODE = "/idic_controller"
+CONTROLLER_GET_STATE = Service(f"{CONTROLLER_NODE}/get_state", "lifecycle_msgs/srv/GetState",
+                               "idic_controller")
+CONTROLLER_CHANGE_STATE = Service(f"{CONTROLLER_NODE}/change_state",
+                                  "lifecycle_msgs/srv/ChangeState", "idic_controller")
+CONTROLLER_TRANSITION_EVENT = Topic(f"{CONTROLLER_NODE}/transition_event",
+                                    "lifecycle_msgs/msg/TransitionEvent",
+                                    Qos("reliable", "volatile", 10), "idic_controller")

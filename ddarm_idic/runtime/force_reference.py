@@ -57,6 +57,10 @@ class ForceReference:
         self._base_f_d = wrench[self._rows].copy() if frame_id == self.base_frame else None
         return None
 
+    def clear(self):
+        """No force reference any more (f_d = 0; a deactivated controller)."""
+        self.frame = self._wrench = self._base_f_d = None
+
     @property
     def active(self) -> bool:
         return self.frame is not None

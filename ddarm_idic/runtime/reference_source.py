@@ -134,6 +134,15 @@ class ReferenceSource:
         self.targets.joiner.resume(after_stale=after_stale)
         self._recapture = self.source != "reference"
 
+    def forget(self):
+        """Nothing drives any more (a deactivated controller): the reference, a stream and an
+        input not yet applied are dropped; the next tick holds the arm where it is."""
+        self._pending = None
+        self._recapture = False
+        self._stream_mode = self._last_twist_ns = None
+        self.source = "reference"
+        self.targets.forget_reference()
+
     # ------------------------------------------------------------------ the tick
 
     def sample(self, t_ns: int, q, dq):

@@ -78,6 +78,11 @@ class TaskTargets:
         else:
             self.joiner.set_reference(reference, start_ns)
 
+    def forget_reference(self):
+        """Drop the reference (a deactivated controller); the next tick holds the arm."""
+        self.reference = None
+        self.joiner.forget_reference()
+
     def join_from(self, state: TaskReference):
         """The next :meth:`sample` joins the reference (set first) from ``state``, the reference
         state of the source that drove until now (runtime/reference_source.py), not the arm."""
