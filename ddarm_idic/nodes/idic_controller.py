@@ -14,11 +14,8 @@ lockstep protocol: ``docs/interfaces.md``; a real arm: ``docs/real_arm.md``.
 from __future__ import annotations
 
 import gc
-import os
 import signal
 import sys
-import tempfile
-import time
 
 import numpy as np
 import rclpy
@@ -26,27 +23,30 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
-from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS
 from ddarm_idic.core.reference import ReferenceError
 from ddarm_idic.ros.controller_port import ControllerPort
+from ddarm_idic.ros.managed_node import ManagedNode
 from ddarm_idic.ros.conversions import diagnostic_status, reference_from_message
+from ddarm_idic.ros.model_source import (
+    load_model_one_line,
+    model_from_urdf,
+    wait_for_robot_description,
+)
 from ddarm_idic.ros.executors import make_executor
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros.qos import COMMAND_WRITER_QOS, RECORD_QOS
 from ddarm_idic.ros.rclpy_internal import (
-    SubscriptionWaitSet,
     TakeOnlySubscription,
-    guard_lifecycle_transitions,
 )
 from ddarm_idic.ros.target_inputs import TARGET_QOS, TargetInputs
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
@@ -63,126 +63,35 @@ from ddarm_idic.runtime.scheduler import WRENCH_POLL, make_scheduler
 from ddarm_idic.runtime.status import LifecycleStatus
 
 NODE_NAME = "idic_controller"
-SUCCESS, FAILURE, ERROR = (TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE,
-                           TransitionCallbackReturn.ERROR)
+SUCCESS = TransitionCallbackReturn.SUCCESS
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def load_model_one_line(load):
-    """``load()``, with what the URDF parser prints on stderr folded into the one-line error.
-
-    urdfdom reports XML errors on the C-level stderr; on failure that text (without its
-    source-location lines) joins the StartupError message, on success it is passed on.
-    """
-    error = None
-    with tempfile.TemporaryFile() as captured:
-        sys.stderr.flush()
-        saved = os.dup(2)
-        os.dup2(captured.fileno(), 2)
-        try:
-            arm = load()
-        except P.StartupError as exc:
-            error = exc
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-        captured.seek(0)
-        text = captured.read().decode(errors="replace")
-    lines = [line.strip() for line in text.splitlines() if line.strip()]
-    if error is not None:
-        detail = "; ".join(line for line in lines if not line.startswith("at line "))
-        raise P.StartupError(f"{error} ({detail})" if detail else str(error))
-    if text:
-        sys.stderr.write(text)
-    return arm
-
-
-class IdicControllerNode(LifecycleNode):
+class IdicControllerNode(ManagedNode):
     """The idic_controller managed node (docs/nodes.md "Lifecycle").
 
     Created unconfigured with ``use_sim_time``, ``autostart`` and ``~/status``; each
-    transition's work is in ``_configure``, ``_activate``, ... (a StartupError fails the
-    transition, any other exception goes to error processing; both are logged with the reason).
+    transition's work is in ``_configure``, ``_activate``, ... (run by
+    :class:`~ddarm_idic.ros.managed_node.ManagedNode`: a StartupError fails the transition, any
+    other exception goes to error processing; both are logged with the reason).
     """
 
     def __init__(self, stop_requested=lambda: False, freeze_gc=False, **kwargs):
-        super().__init__(NODE_NAME, **kwargs)
+        super().__init__(NODE_NAME, **kwargs)  # ManagedNode: transitions, owned entities
         self._freeze_gc = freeze_gc  # the process's node (main): gc.freeze() after a configure
         P.declare_use_sim_time(self, True)  # the simulator's clock unless told otherwise
         self.autostart = self._declare(AUTOSTART)
         self._model_declaration_error = None  # the model parameters could not all be declared
         self._stop_requested = stop_requested
-        self.quiet = False  # autostart's transitions: main() reports a failure, no status between
-        self.finalized = False
-        self.configure_error = None  # the StartupError of the last failed configure
-        self.transition_error = ""  # why the last transition failed
         self.stats = None  # the tick statistics of the last configuration (the exit line)
-        self._owned = []  # (destroy, entity) of what configure created; cleanup destroys them
         self._validation = self.scheduler = self.runtime = None
         self._status_pub = self.create_publisher(
             DiagnosticStatus, T.CONTROLLER_STATUS.private, LATCHED)
         self._lifecycle = LifecycleStatus()  # until configured (then the scheduler's view)
-        guard_lifecycle_transitions(self, self._rejected_transition)
 
     # ------------------------------------------------------------------ lifecycle
-
-    def on_configure(self, state):
-        return self._transition("configure", self._configure)
-
-    def on_activate(self, state):
-        return self._transition("activate", self._activate)
-
-    def on_deactivate(self, state):
-        return self._transition("deactivate", self._deactivate)
-
-    def on_cleanup(self, state):
-        return self._transition("cleanup", self._cleanup)
-
-    def on_shutdown(self, state):
-        return self._transition("shutdown", self._shutdown)
-
-    def on_error(self, state):
-        """Error processing: everything released, unconfigured (finalized if that fails)."""
-        try:
-            self._release()
-        except Exception as exc:
-            self.get_logger().error(f"error processing failed ({exc}): finalized")
-            self.finalized = True
-            return FAILURE
-        self.get_logger().error(
-            f"error processing ({self.transition_error}): everything released, unconfigured")
-        self._publish_lifecycle("unconfigured", self.transition_error)
-        return SUCCESS
-
-    def _transition(self, name, work):
-        """Run one transition's ``work``: SUCCESS, FAILURE (a StartupError: bad parameters or
-        model; the node stays in its state) or ERROR (anything else: error processing)."""
-        try:
-            work()
-        except P.StartupError as exc:
-            self.configure_error = exc
-            self.transition_error = f"{name} failed: {exc}"
-            self._release()
-            if not self.quiet:  # autostart: main() prints it, once
-                self.get_logger().error(self.transition_error)
-                self._publish_lifecycle("unconfigured", self.transition_error)
-            return FAILURE
-        except ExternalShutdownException:  # Ctrl-C during configure's wait for the URDF
-            self._release()
-            return FAILURE
-        except Exception as exc:
-            self.transition_error = f"{name} failed: {type(exc).__name__}: {exc}"
-            self.get_logger().error(f"{self.transition_error}; error processing")
-            return ERROR
-        self.transition_error = ""
-        return SUCCESS
-
-    def _rejected_transition(self, transition, state, available):
-        self.get_logger().warn(
-            f"rejected lifecycle transition '{transition}' in state '{state}' "
-            f"(available: {', '.join(available) or 'none'}); nothing changed")
 
     @property
     def lifecycle_status(self):
@@ -219,16 +128,10 @@ class IdicControllerNode(LifecycleNode):
         self.finalized = True
         self.get_logger().info("shut down: finalized")
 
-    def _own(self, destroy, entity):
-        self._owned.append((destroy, entity))
-        return entity
-
     def _release(self):
         """Destroy what configure created (readers, publishers, timers, the service) and drop
         the runtime; the parameters stay declared (rclpy cannot undeclare read-only ones)."""
-        while self._owned:
-            destroy, entity = self._owned.pop()
-            destroy(entity)
+        self.release_owned()
         if self._validation is not None:
             self._validation.detach()
             self._validation = None
@@ -262,11 +165,13 @@ class IdicControllerNode(LifecycleNode):
                 raise
         model_source = self._declare(MODEL_SOURCE)
         if model_source not in MODEL_SOURCES:
-            raise P.StartupError(f"invalid parameter model_source: must be one of {list(MODEL_SOURCES)}")
+            raise P.StartupError(
+                f"invalid parameter model_source: must be one of {list(MODEL_SOURCES)}")
         if model_source == "robot_description":
             P.model_choice(self, urdf_from_topic=True)  # a contradiction is reported before waiting
-            urdf = self._wait_for_robot_description()  # outside the capture: its log lines show
-            loader = lambda: self._model_from_urdf(urdf)  # noqa: E731
+            # outside the capture: its log lines show
+            urdf = wait_for_robot_description(self, LATCHED, self._stop_requested)
+            loader = lambda: model_from_urdf(self, urdf)  # noqa: E731
         else:
             loader = lambda: P.load_model(self)  # noqa: E731
         self.arm = arm = load_model_one_line(loader)
@@ -310,7 +215,8 @@ class IdicControllerNode(LifecycleNode):
         self.get_logger().info(
             f"IDIC controller ready: mode {self.mode}, {v['control_rate']:g} Hz, law {law} "
             f"({LAW_DESCRIPTIONS[law]}), joints {joints}, task rows {arm.task_axes.tolist()} "
-            f"(m={m}, n={n}, r={arm.r}), objective {v['objective']}, {v['null_basis']} null basis, safe command "
+            f"(m={m}, n={n}, r={arm.r}), objective {v['objective']}, {v['null_basis']} null basis, "
+            "safe command "
             f"{v['safe_command']}; "
             + ("no tick before /idic/reference arrives (wait_for_reference)"
                if self.scheduler.reference_wait
@@ -321,46 +227,6 @@ class IdicControllerNode(LifecycleNode):
             if self._freeze_gc:
                 gc.freeze()  # as main() does after an autostart (see there)
 
-    def _wait_for_robot_description(self) -> str:
-        """The URDF XML from ``robot_description`` (waits for it; Ctrl-C stops the wait).
-
-        A reader of its own, waited on outside the executor: configure may run inside the
-        executor's ChangeState callback."""
-        sub = TakeOnlySubscription(self, String, T.ROBOT_DESCRIPTION.name, LATCHED)
-        topic = sub.topic_name
-        start = time.monotonic()
-        reported = start
-        received = None
-        try:
-            with SubscriptionWaitSet(self.context, [sub], []) as waits:
-                while received is None:
-                    if not self.context.ok() or self._stop_requested():
-                        raise ExternalShutdownException()
-                    waits.wait(100_000_000)
-                    raw = sub.take_newest()
-                    if raw is not None:
-                        received = deserialize_message(raw, String).data
-                    elif time.monotonic() - reported >= 5.0:
-                        reported = time.monotonic()
-                        self.get_logger().info(
-                            f"waiting {reported - start:.0f} s for the URDF on {topic} "
-                            "(std_msgs/String, transient local)")
-        finally:
-            sub.destroy()
-        self.get_logger().info(f"arm model from {topic} ({len(received)} characters)")
-        return received
-
-    def _model_from_urdf(self, xml: str):
-        with tempfile.NamedTemporaryFile("w", suffix=".urdf") as urdf:
-            urdf.write(xml)
-            urdf.flush()
-            try:
-                arm = P.load_model(self, urdf_path=urdf.name)
-            except P.StartupError as exc:
-                text = str(exc).replace(f"URDF file '{urdf.name}'", "the URDF")
-                raise P.StartupError(f"robot_description: {text.replace(urdf.name, 'the URDF')}") from None
-        return arm
-
     def _make_interfaces(self, reliability):
         if reliability == "auto":
             # lockstep: a tick state must not be lost; real time: the newest state, never a
@@ -368,9 +234,10 @@ class IdicControllerNode(LifecycleNode):
             reliability = "reliable" if self.mode == "lockstep" else "best_effort"
         inputs = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=1,
-            reliability=ReliabilityPolicy.RELIABLE if reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT,
+            reliability=(ReliabilityPolicy.RELIABLE if reliability == "reliable"
+                         else ReliabilityPolicy.BEST_EFFORT),
         )
-        scheduler, own = self.scheduler, self._own
+        scheduler, own = self.scheduler, self.own
         take_only = TakeOnlySubscription.destroy
         self._wrench_sub = own(take_only, TakeOnlySubscription(
             self, WrenchStamped, T.WRENCH.name, inputs))
@@ -442,7 +309,8 @@ class IdicControllerNode(LifecycleNode):
                 return  # the context is shutting down: the spin loop ends by itself
             except Exception as exc:
                 text = str(exc)
-                if self.context.ok() and "context is invalid" not in text and "destruction was requested" not in text:
+                if (self.context.ok() and "context is invalid" not in text
+                        and "destruction was requested" not in text):
                     raise
         return run
 
@@ -452,7 +320,8 @@ class IdicControllerNode(LifecycleNode):
         try:
             start, reference = reference_from_message(msg, self.arm, self.base_frame)
             if reference.m != self.arm.m:
-                raise ReferenceError(f"reference has {reference.m} coordinates, the task {self.arm.m}")
+                raise ReferenceError(
+                    f"reference has {reference.m} coordinates, the task {self.arm.m}")
         except ReferenceError as exc:
             kind = "reference-" + " ".join(str(exc).split()[:2])  # one throttle per kind of fault
             self.runtime.log(kind, "error",
@@ -469,11 +338,13 @@ class IdicControllerNode(LifecycleNode):
         if bias is None:
             response.success, response.message = False, f"not zeroed: {frame}"
             return response
-        result = self.set_parameters([rclpy.parameter.Parameter("ft_bias", value=[float(b) for b in bias])])[0]
+        result = self.set_parameters(
+            [rclpy.parameter.Parameter("ft_bias", value=[float(b) for b in bias])])[0]
         response.success = result.successful
         response.message = (
             f"ft_bias = {np.round(bias, 6).tolist()} (fx fy fz tx ty tz in '{frame}', mean of the "
-            f"last {count} wrenches); applied at the next tick" if result.successful else result.reason)
+            f"last {count} wrenches); applied at the next tick" if result.successful
+            else result.reason)
         self.get_logger().info(f"~/zero_ft_sensor: {response.message}")
         return response
 
