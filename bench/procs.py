@@ -129,7 +129,8 @@ class ProcessSampler(threading.Thread):
             name = entry["name"]
             if name in out:  # a re-started node: add up CPU, keep the larger peak
                 out[name]["cpu_s"] += entry["cpu_s"]
-                out[name]["peak_memory_mb"] = max(out[name]["peak_memory_mb"], entry["peak_memory_mb"])
+                out[name]["peak_memory_mb"] = max(out[name]["peak_memory_mb"],
+                                                  entry["peak_memory_mb"])
             else:
                 out[name] = {"cpu_s": entry["cpu_s"], "peak_memory_mb": entry["peak_memory_mb"]}
         return out

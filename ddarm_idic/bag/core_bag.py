@@ -23,7 +23,14 @@ from pathlib import Path
 
 import numpy as np
 from rosbags.rosbag2 import Writer
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 
 from ddarm_idic.core.contact import Wall
 from ddarm_idic.core.controller import IdicController
@@ -130,7 +137,8 @@ def write_core_bag(
     wrench = wrench_template(wrench_frame)
     contact = wrench_template(arm.base_frame)
     error = _Template(store, T["geometry_msgs/msg/Vector3Stamped"](
-        header=Header(stamp=zero_time, frame_id=arm.base_frame), vector=Vector3(*_sentinels(3, 5.0))),
+        header=Header(stamp=zero_time, frame_id=arm.base_frame),
+        vector=Vector3(*_sentinels(3, 5.0))),
         "geometry_msgs/msg/Vector3Stamped", _sentinels(3, 5.0))
 
     def array(values):
@@ -139,7 +147,8 @@ def write_core_bag(
             data=np.asarray(values, dtype=float)), "std_msgs/msg/Float64MultiArray"))
 
     def scalar(value):
-        return bytes(store.serialize_cdr(T["std_msgs/msg/Float64"](data=float(value)), "std_msgs/msg/Float64"))
+        return bytes(store.serialize_cdr(T["std_msgs/msg/Float64"](data=float(value)),
+                                         "std_msgs/msg/Float64"))
 
     def clock(ns):
         return bytes(store.serialize_cdr(T["rosgraph_msgs/msg/Clock"](
@@ -154,12 +163,14 @@ def write_core_bag(
         points.append(T["trajectory_msgs/msg/MultiDOFJointTrajectoryPoint"](
             transforms=[Tr(translation=Vector3(x=x[0], y=x[1], z=0.0),
                            rotation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))],
-            velocities=[Tw(linear=Vector3(x=dx[0], y=dx[1], z=0.0), angular=Vector3(x=0.0, y=0.0, z=0.0))],
+            velocities=[Tw(linear=Vector3(x=dx[0], y=dx[1], z=0.0),
+                           angular=Vector3(x=0.0, y=0.0, z=0.0))],
             accelerations=[Tw(linear=Vector3(x=ddx[0], y=ddx[1], z=0.0),
                               angular=Vector3(x=0.0, y=0.0, z=0.0))],
             time_from_start=T["builtin_interfaces/msg/Duration"](*divmod(int(round(t * NS)), NS))))
     reference = bytes(store.serialize_cdr(T["trajectory_msgs/msg/MultiDOFJointTrajectory"](
-        header=Header(stamp=Time(sec=start_ns // NS, nanosec=start_ns % NS), frame_id=arm.base_frame),
+        header=Header(stamp=Time(sec=start_ns // NS, nanosec=start_ns % NS),
+                      frame_id=arm.base_frame),
         joint_names=["ee"], points=points), "trajectory_msgs/msg/MultiDOFJointTrajectory"))
 
     c = contract
@@ -169,7 +180,8 @@ def write_core_bag(
     topics = [(t.name, t.type, t is contract.REFERENCE) for t in recorded]
     writers, conns = [], []
     for out, storage in outputs.items():
-        w = Writer(check_output_path(out), version=BAG_VERSION, storage_plugin=storage_plugin(storage))
+        w = Writer(check_output_path(out), version=BAG_VERSION,
+                   storage_plugin=storage_plugin(storage))
         w.open()
         writers.append(w)
         conns.append({name: w.add_connection(name, msgtype, typestore=store,

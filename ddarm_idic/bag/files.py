@@ -83,7 +83,8 @@ def check_output_path(path: Path | str) -> Path:
     try:
         free = shutil.disk_usage(parent).free
     except OSError as exc:
-        raise BagPathError(f"the folder '{parent}' for output '{path}' is not usable: {exc}") from None
+        raise BagPathError(
+            f"the folder '{parent}' for output '{path}' is not usable: {exc}") from None
     if free < MIN_FREE_BYTES:
         raise BagPathError(
             f"the file system of '{parent}' has only {free} bytes free "
@@ -125,7 +126,8 @@ def storage_plugin(name: str) -> StoragePlugin:
     try:
         return STORAGE_PLUGINS[name]
     except KeyError:
-        raise ValueError(f"storage must be one of {sorted(STORAGE_PLUGINS)}, got '{name}'") from None
+        raise ValueError(
+            f"storage must be one of {sorted(STORAGE_PLUGINS)}, got '{name}'") from None
 
 
 def message_definition(msgtype: str) -> tuple[str, str]:

@@ -95,7 +95,8 @@ class Series:
 @dataclass
 class Reference:
     """One /idic/reference message: start stamp, point times (s), positions/velocities/accelerations
-    (K, 3); the rotations (K, 4: quaternions x, y, z, w) and angular velocities/accelerations (K, 3)."""
+    (K, 3); the rotations (K, 4: quaternions x, y, z, w) and angular velocities/accelerations
+    (K, 3)."""
 
     received_ns: int
     start_ns: int
@@ -221,10 +222,11 @@ def _read(reader, path, joint_names, period, progress) -> RunData:
     wrench_fast = None  # decided on the first wrench: raw parsing agrees with rosbags
     references = []
     cmd_t, cmd_v = [], []
-    ctrl = {TASK_ERROR: ([], []), ORIENTATION_ERROR: ([], []), NULL_VELOCITY: ([], []), NULL_VELOCITY_REFERENCE: ([], []),
-            MANIPULABILITY: ([], []), CONTACT_FORCE: ([], [])}
+    ctrl = {TASK_ERROR: ([], []), ORIENTATION_ERROR: ([], []), NULL_VELOCITY: ([], []),
+            NULL_VELOCITY_REFERENCE: ([], []), MANIPULABILITY: ([], []), CONTACT_FORCE: ([], [])}
 
-    bar = ProgressBar(sum(c.msgcount for c in wanted), label=f"reading {path.name}", enabled=progress)
+    bar = ProgressBar(sum(c.msgcount for c in wanted), label=f"reading {path.name}",
+                      enabled=progress)
     for conn, bag_ns, raw in reader.messages(connections=wanted):
         bar.update()
         topic = conn.topic
@@ -307,7 +309,8 @@ def _read(reader, path, joint_names, period, progress) -> RunData:
     controller = {}
     for topic, (times, values) in ctrl.items():
         if times and len({len(v) for v in values}) == 1:
-            controller[topic] = Series(np.asarray(times, dtype=np.int64), np.asarray(values, dtype=float))
+            controller[topic] = Series(np.asarray(times, dtype=np.int64),
+                                       np.asarray(values, dtype=float))
     commands = None
     if cmd_t and len({len(v) for v in cmd_v}) == 1:
         commands = Series(np.asarray(cmd_t, dtype=np.int64), np.asarray(cmd_v, dtype=float))
