@@ -291,6 +291,12 @@ def main(args=None) -> int:
     except (P.StartupError, ValueError) as exc:
         print(f"{NODE_NAME}: error: {P.first_line(exc)}", file=sys.stderr)
         code = 2
+    except Exception:
+        if rclpy.ok():
+            raise
+        # SIGINT shut the context down inside the executor's wait (the EventsExecutor then
+        # raises a RuntimeError of its own): a normal stop
+        ignore_further_sigint()
     finally:
         if node is not None:
             node.destroy_node()
