@@ -30,6 +30,9 @@ simulator:
     wall_normal: []                # ... and its normal into the obstacle
     wall_stiffness: 200000.0
     wrench_frame: ee_link          # frame the /ft_sensor/wrench is expressed in
+    payload_mass: 0.0              # kg, a tool the simulated arm carries (the F/T wrench sees it)
+    payload_com: [0.0, 0.0, 0.0]   # m, its centre of mass in the end-effector frame
+    payload_inertia: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # kg m^2 about it: ixx iyy izz ixy ixz iyz
     driver_rate_copies: true       # tick state and wrench again on /simulator/driver_rate/* (the controller's inputs under bringup)
     wait_for_peers: false          # realtime: start the clock once the controller and the trajectory node are matched (bringup sets it)
     wait_for_subscribers: []       # topics that need a matched reader before the first step (bringup --record-over-dds: the 25 kHz ones the recorder records)
@@ -40,6 +43,7 @@ simulator:
 idic_controller:
   ros__parameters:
     use_sim_time: true
+    autostart: true                # configure + activate at start; false: ros2 lifecycle set
     model_source: urdf_path        # urdf_path | robot_description (the topic)
     arm: ""                        # a named arm (ddarm2 | panda) instead of urdf_path
     urdf_path: ""
@@ -58,6 +62,8 @@ idic_controller:
     Kd: [900.0, 0.0, 0.0, 900.0]   # m x m, row-major, or m values = diagonal (eq. 30); SPD
     beta_N: 20.0                   # section 5
     kappa: 100.0                   # section 5; 0: null motion only damped
+    gain_ramp_time: 0.5            # s of tick time a runtime gain change is ramped over; 0: a step
+    impedance_frame: base          # read-only: base | end_effector (Bd, Kd rotated with the hand)
     objective: manipulability      # read-only: manipulability | joint_centre | joint_limits
     null_basis: euclidean          # read-only: euclidean (V^T V = I) | weighted (V^T W V = I)
     controller_law: idic           # read-only: idic | identity_weighting | projected_osc | no_null_control
@@ -71,12 +77,24 @@ idic_controller:
     stale_timeout_min: 0.05        # s, floor of that timeout (on sim time with use_sim_time)
     safe_command: zero_torque      # zero_torque | hold (gravity compensation + joint damping)
     hold_damping: [10.0, 5.0, 1.0] # N m s/rad, joints order, for hold
+    stop_ramp_time: 0.1            # s of the safe command after a deactivate, then none
     join_max_speed: 0.55           # m/s: joining a late, far or new reference
     join_max_acceleration: 3.0     # m/s^2
     join_position_tolerance: 0.001 # m: closer than this (and ...) a new target is taken as is
     join_velocity_tolerance: 0.01  # m/s
     ft_sign: on_environment        # on_environment (the simulator's) | on_sensor
     ft_bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # subtracted from every wrench; ~/zero_ft_sensor
+    target_max_velocity: [0.25, 1.0]      # ~/target_pose, ~/target_twist: m/s, rad/s (norms)
+    target_max_acceleration: [1.0, 4.0]   # m/s^2, rad/s^2
+    target_max_jerk: [10.0, 40.0]         # m/s^3, rad/s^3
+    twist_timeout: 0.1             # s without a ~/target_twist before the reference comes to rest
+    ft_tool_compensation: false    # subtract the payload's weight as the sensor sees it (per q)
+    payload_mass: 0.0              # kg, a tool on the end-effector (added to the last body)
+    payload_com: [0.0, 0.0, 0.0]   # m, its centre of mass in the end-effector frame
+    payload_inertia: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # kg m^2 about it: ixx iyy izz ixy ixz iyz
+    singular_threshold: 0.0        # sigma_0 of J (m): damped inverse below it; 0: off
+    null_speed_limit: 0.0          # rad/s, soft limit of |V x_Nd'|; 0: off
+    null_ramp_time: 0.0            # s, kappa ramped in when the null motion starts; 0: off
     input_reliability: auto        # auto (lockstep: reliable, else best_effort) | reliable | best_effort
 
 trajectory:

@@ -32,6 +32,9 @@ simulator:
     wall_normal: [0.0, 0.0, -1.0]  # ... pressed from above
     wall_stiffness: 200000.0
     wrench_frame: panda_hand_tcp
+    payload_mass: 0.0              # kg, a tool the simulated arm carries (the F/T wrench sees it)
+    payload_com: [0.0, 0.0, 0.0]   # m, its centre of mass in the end-effector frame
+    payload_inertia: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # kg m^2 about it: ixx iyy izz ixy ixz iyz
 
 idic_controller:
   ros__parameters:
@@ -54,6 +57,8 @@ idic_controller:
     Kd: [900.0, 900.0, 900.0, 30.0, 30.0, 10.0]
     beta_N: 20.0                   # section 5
     kappa: 100.0                   # section 5; 0: null motion only damped
+    gain_ramp_time: 0.5            # s of tick time a runtime gain change is ramped over; 0: a step
+    impedance_frame: base          # read-only: base | end_effector (Bd, Kd rotated with the hand)
     objective: manipulability      # read-only: manipulability | joint_centre | joint_limits
     null_basis: weighted           # V^T H V = I
     controller_law: idic           # read-only: idic | identity_weighting | projected_osc | no_null_control
@@ -73,6 +78,17 @@ idic_controller:
     join_velocity_tolerance: 0.01  # m/s
     ft_sign: on_environment        # on_environment (the simulator's) | on_sensor
     ft_bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # subtracted from every wrench; ~/zero_ft_sensor
+    target_max_velocity: [0.25, 1.0]      # ~/target_pose, ~/target_twist: m/s, rad/s (norms)
+    target_max_acceleration: [1.0, 4.0]   # m/s^2, rad/s^2
+    target_max_jerk: [10.0, 40.0]         # m/s^3, rad/s^3
+    twist_timeout: 0.1             # s without a ~/target_twist before the reference comes to rest
+    ft_tool_compensation: false    # subtract the payload's weight as the sensor sees it (per q)
+    payload_mass: 0.0              # kg, a tool on the end-effector (added to the last body)
+    payload_com: [0.0, 0.0, 0.0]   # m, its centre of mass in the end-effector frame
+    payload_inertia: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # kg m^2 about it: ixx iyy izz ixy ixz iyz
+    singular_threshold: 0.0        # sigma_0 of J (m): damped inverse below it; 0: off
+    null_speed_limit: 0.0          # rad/s, soft limit of |V x_Nd'|; 0: off
+    null_ramp_time: 0.0            # s, kappa ramped in when the null motion starts; 0: off
     input_reliability: auto        # auto (lockstep: reliable, else best_effort) | reliable | best_effort
 
 trajectory:

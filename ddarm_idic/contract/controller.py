@@ -11,10 +11,15 @@ import numpy as np
 
 from ddarm_idic.core.controller import WEIGHTINGS
 from ddarm_idic.core.decomposition import BASES
+from ddarm_idic.core.impedance_frame import IMPEDANCE_FRAMES, frame_unavailable
 from ddarm_idic.core.laws import DEFAULT_LAW, LAW_DESCRIPTIONS, LAWS
 from ddarm_idic.core.objectives import OBJECTIVES
-from ddarm_idic.runtime.gain_staging import MAX_GAIN, gain_check
+from ddarm_idic.core.payload import MAX_PAYLOAD_COM, MAX_PAYLOAD_MASS
+from ddarm_idic.core.pose_path import LIMIT_RANGES, check_limit_pair
+from ddarm_idic.runtime.gain_staging import MAX_GAIN, gain_check, payload_check
 from ddarm_idic.runtime.safe_command import SAFE_COMMANDS
+from ddarm_idic.runtime.stop_ramp import MAX_STOP_RAMP_TIME
+from ddarm_idic.runtime.target_stream import TWIST_TIMEOUT_S, StreamLimits
 from ddarm_idic.runtime.wrench_intake import FT_SIGNS
 
 from .parameters import Spec, finite_list, in_range, integer_in, one_of, per_joint
@@ -28,6 +33,21 @@ WEIGHTING_VALUES = ("",) + WEIGHTINGS
 #: Sanity bounds of hold_damping (N m s/rad) and ft_bias (N, N m).
 MAX_DAMPING = 1e6
 MAX_BIAS = 1e6
+#: Range of twist_timeout (s).
+TWIST_TIMEOUT_RANGE = (0.0, 60.0)
+
+
+def target_limit_spec(name, what, units):
+    """The Spec of target_max_<name> (the streamed targets' limits): two values, translation
+    then rotation."""
+    low, high = LIMIT_RANGES[name]
+    return Spec(
+        f"target_max_{name}", [float(v) for v in getattr(StreamLimits(), name)],
+        f"streamed targets (~/target_pose, ~/target_twist): {what} limits of the reference, "
+        f"translation ({units[0]}) then rotation ({units[1]}), norms; used from the next plan, "
+        "from the current reference state (no jump)",
+        lambda value: check_limit_pair(name, value),
+        constraints=f"2 values, each in [{low:g}, {high:g}]")
 
 #: Declared before the model is loaded (it says where the model comes from).
 MODEL_SOURCE = Spec(
@@ -35,6 +55,13 @@ MODEL_SOURCE = Spec(
     "the package's) | robot_description (the URDF on the robot_description topic, "
     "std_msgs/String, transient local, as robot_state_publisher serves it)",
     one_of(MODEL_SOURCES), True, constraints=" | ".join(MODEL_SOURCES))
+
+
+#: Declared when the node is created, before any configure (the rest: at configure).
+AUTOSTART = Spec(
+    "autostart", True, "configure and activate when the node starts (what ros2 run always "
+    "did); false: a managed start, the node waits unconfigured for ros2 lifecycle set "
+    "configure, activate (docs/nodes.md Lifecycle)", read_only=True)
 
 
 def root_frame_check(arm):
@@ -51,6 +78,16 @@ def root_frame_check(arm):
     return check
 
 
+def frame_check(arm):
+    """impedance_frame: one of IMPEDANCE_FRAMES; end_effector needs task rows closed under R."""
+
+    def check(value):
+        why = one_of(IMPEDANCE_FRAMES)(value)
+        return why or (frame_unavailable(arm) if value == "end_effector" else None)
+
+    return check
+
+
 def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> list:
     """Every parameter of idic_controller after the model parameters and ``model_source``
     (``joints`` order limits; ``base_frame_check`` default: :func:`root_frame_check`)."""
@@ -62,6 +99,7 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
         "defaults fit m = 2 only (a pose task needs 6 or 36 values)")
     S = Spec
     return [
+        AUTOSTART,
         S("base_frame", "base_link", "frame of the task coordinates, the reference and the "
           "published errors/forces; must be the model's fixed root frame "
           f"({arm.base_frame})", base_frame_check or root_frame_check(arm), True),
@@ -88,6 +126,14 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
         S("kappa", 100.0, "gain kappa of the objective's gradient in the null velocity "
           "reference (section 5); 0: null motion only damped", in_range(0.0, MAX_GAIN),
           range=(0.0, MAX_GAIN), constraints=">= 0"),
+        S("gain_ramp_time", 0.5, "s of tick time (sim time in lockstep) over which a runtime "
+          "change of alpha, Bd, Kd, beta_N, kappa is ramped (3 tau^2 - 2 tau^3, SPD throughout; "
+          "a change during a ramp restarts it from the current gains); 0: a step at the next tick",
+          in_range(0.0, 60.0), range=(0.0, 60.0)),
+        S("impedance_frame", "base", "frame of Bd and Kd: base | end_effector (on the hand's axes, "
+          "rotated into the base at every tick, K = R K_ee R^T, R the task rows of diag(R_ee, "
+          "R_ee); needs task rows R maps onto themselves)", frame_check(arm), True,
+          constraints=" | ".join(IMPEDANCE_FRAMES)),
         S("objective", "manipulability", "secondary objective whose gradient the null motion "
           "climbs (x_Nd' = kappa Lambda_N^-1 V^T grad p): manipulability (the paper's) | "
           "joint_centre (the joints toward mid-range) | joint_limits (away from the URDF limits)",
@@ -132,6 +178,10 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
           "hold safe command", per_joint(joints, [MAX_DAMPING] * n, "damping", allow_zero=True,
                                          upper_name="the sanity bound"),
           constraints=f"{n} values in [0, {MAX_DAMPING:g}]"),
+        S("stop_ramp_time", 0.1, "deactivate: s during which every tick still gets the safe "
+          "command (at least one), then no command (lockstep: sim time of the tick stamps; "
+          "realtime/timer: the watchdog's clock)", in_range(0.0, MAX_STOP_RAMP_TIME, low_open=True),
+          range=(0.0, MAX_STOP_RAMP_TIME), constraints=f"0 < s <= {MAX_STOP_RAMP_TIME:g}"),
         S("join_max_speed", 0.55, "task speed limit (m/s) of a join to a late, far or new "
           "reference (the target's own speed at the join's ends is allowed); with orientation "
           "rows on the norm of (v, rotation-vector rate), m/s and rad/s together",
@@ -150,6 +200,33 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
         S("ft_bias", [0.0] * 6, "sensor bias subtracted from every wrench (fx fy fz tx ty tz, "
           "in its own frame); set by ~/zero_ft_sensor", finite_list(6, MAX_BIAS),
           constraints=f"6 values within +-{MAX_BIAS:g}"),
+        target_limit_spec("velocity", "speed", ("m/s", "rad/s")),
+        target_limit_spec("acceleration", "acceleration", ("m/s^2", "rad/s^2")),
+        target_limit_spec("jerk", "jerk", ("m/s^3", "rad/s^3")),
+        S("twist_timeout", TWIST_TIMEOUT_S, "~/target_twist: s (of the tick clock: sim time in "
+          "lockstep) without a twist after which the reference comes to rest within the limits",
+          in_range(*TWIST_TIMEOUT_RANGE, low_open=True), range=TWIST_TIMEOUT_RANGE),
+        S("ft_tool_compensation", False, "subtract the declared payload's static wrench as the "
+          "sensor sees it at each q (-m g in the sensor frame, per orientation) from the F/T "
+          "reading, and from the readings ~/zero_ft_sensor averages"),
+        S("payload_mass", 0.0, "mass (kg) of a tool on the end-effector, added to the model's "
+          "last body (gravity, H, Lambda, the decomposition); a change is ramped in like the "
+          "gains, over gain_ramp_time", payload_check("mass"), range=(0.0, MAX_PAYLOAD_MASS)),
+        S("payload_com", [0.0, 0.0, 0.0], "the payload's centre of mass (m, end-effector frame)",
+          payload_check("com"), constraints=f"3 values within +-{MAX_PAYLOAD_COM:g}"),
+        S("payload_inertia", [0.0] * 6, "the payload's inertia about its centre of mass (kg m^2, "
+          "end-effector axes: ixx iyy izz ixy ixz iyz)", payload_check("inertia"),
+          constraints="6 values, positive semi-definite, triangle inequality"),
+        S("singular_threshold", 0.0, "sigma_0 (units of J: m on position rows): where "
+          "sigma_min(J) < sigma_0 the controller damps Lambda and V', damps and springs back the "
+          "joint directions the task loses, fades the null reference and warns (throttled) with "
+          "sigma_min and m(q); 0: off (docs/equations.md)", in_range(0.0, 10.0),
+          range=(0.0, 10.0)),
+        S("null_speed_limit", 0.0, "soft limit (rad/s) of the null reference's joint speed "
+          "|V x_Nd'|; 0: off", in_range(0.0, 100.0), range=(0.0, 100.0)),
+        S("null_ramp_time", 0.0, "s over which kappa is ramped in (C2) whenever the null motion "
+          "toward the objective starts (first tick, a reference after a hold, a restart); 0: off",
+          in_range(0.0, 60.0), range=(0.0, 60.0)),
         S("input_reliability", "auto", "QoS reliability of the /joint_states and "
           "/ft_sensor/wrench subscriptions: auto (reliable in lockstep, best_effort otherwise: "
           "the newest state, not a backlog) | reliable | best_effort (matches any publisher)",

@@ -40,6 +40,7 @@ from .kinematics import end_effector_pose, jacobian
 from .laws import DEFAULT_LAW, ImpedanceGains, TaskReference
 from .model import ArmModel, with_inertia_changes
 from .objectives.manipulability import manipulability
+from .payload import Payload, with_payload
 from .task import task_error
 from .simulation import ArmSimulator
 from .trajectory import CirclePath, SpatialCircle
@@ -74,6 +75,13 @@ class ScenarioConfig:
     # the plant, unknown to the controller: link inertias scaled, a point mass at the TCP (kg)
     link_mass_scale: float = 1.0
     payload_mass: float = 0.0
+    # robust options of the controller (IdicController; 0: off) and a tool (core.payload):
+    # declared to the controller's model, and carried by the simulated arm (its plant)
+    singular_threshold: float = 0.0
+    null_ramp_time: float = 0.0
+    null_speed_limit: float = 0.0
+    payload: Payload | None = None
+    plant_payload: Payload | None = None
 
     def controller_law(self) -> str | None:
         """The ``law`` argument of the controller (None: let ``weighting`` choose)."""
@@ -191,7 +199,8 @@ def initial_joint_positions(arm: ArmModel, config: ScenarioConfig) -> np.ndarray
             raise ValueError(f"initial joint positions must have {arm.n} values, got {q0.shape}")
         return q0
     path = config.path
-    if isinstance(path, CirclePath) and config.initial_seed is None and config.objective == "manipulability":
+    if (isinstance(path, CirclePath) and config.initial_seed is None
+            and config.objective == "manipulability"):
         return initial_configuration(arm, x0=path.start, kappa=config.gains.kappa)  # the paper's
     start = task_reference(arm, path, 0.0)
     return initial_configuration(
@@ -220,12 +229,17 @@ def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None,
     plant = arm
     if config.link_mass_scale != 1.0 or config.payload_mass != 0.0:
         plant = with_inertia_changes(arm, config.link_mass_scale, config.payload_mass)
-    sim = ArmSimulator(plant, config.wall, q0, dt=config.dt, integrator=config.integrator)
+    sim = ArmSimulator(plant, config.wall, q0, dt=config.dt, integrator=config.integrator,
+                       payload=config.plant_payload)
+    if config.payload is not None:
+        arm = with_payload(arm, config.payload)  # the controller's own copy of the model
     limits = config.torque_limits
     controller = IdicController(
         arm, config.gains, config.weighting, law=config.controller_law(),
         basis=config.basis, objective=config.objective,
         torque_limits=None if limits is None else np.asarray(limits, dtype=float),
+        singular_threshold=config.singular_threshold, null_ramp_time=config.null_ramp_time,
+        null_speed_limit=config.null_speed_limit, control_period=config.control_period,
     )
     if config.delay_steps > 0 or horizon > 0.0:
         return _run_with_driver(arm, config, q0, sim, controller, predictor)
@@ -247,9 +261,11 @@ def run_scenario(arm: ArmModel, config: ScenarioConfig | None = None,
         reference = task_reference(arm, config.path, t)
         out = controller.compute(sim.q, sim.dq, sim.force, reference)
         for key, value in (
-            ("t", t), ("q", sim.q), ("dq", sim.dq), ("x", out.x), ("dx", out.dx), ("x_d", reference.x),
+            ("t", t), ("q", sim.q), ("dq", sim.dq), ("x", out.x), ("dx", out.dx),
+            ("x_d", reference.x),
             ("dx_d", reference.dx), ("dx_N", out.dx_N), ("dx_Nd", out.dx_Nd),
-            ("manipulability", out.manipulability), ("tau", out.tau), ("f", sim.force), ("e", out.e),
+            ("manipulability", out.manipulability), ("tau", out.tau), ("f", sim.force),
+            ("e", out.e),
         ):
             rec[key][k] = value
         sim.set_torque(out.tau)
@@ -348,7 +364,8 @@ def panda_gains(task_rows) -> ImpedanceGains:
     rows = np.asarray(task_rows)
     stiffness = [900.0 if row < 3 else PANDA_ORIENTATION_STIFFNESS[row - 3] for row in rows]
     damping = [60.0 if row < 3 else PANDA_ORIENTATION_DAMPING[row - 3] for row in rows]
-    return ImpedanceGains(alpha=0.8, Bd=np.diag(damping), Kd=np.diag(stiffness), beta_N=20.0, kappa=100.0)
+    return ImpedanceGains(alpha=0.8, Bd=np.diag(damping), Kd=np.diag(stiffness), beta_N=20.0,
+                          kappa=100.0)
 
 
 def panda_path() -> SpatialCircle:
@@ -369,7 +386,9 @@ def panda_table(stiffness: float = 200_000.0) -> ContactPlane:
                         stiffness=stiffness)
 
 
-def panda_scenario(arm: ArmModel, objective: str = "manipulability", wall: bool = True) -> ScenarioConfig:
+def panda_scenario(
+    arm: ArmModel, objective: str = "manipulability", wall: bool = True
+) -> ScenarioConfig:
     """The Panda analogue of the paper's scenario for ``arm`` (from
     ``robots.load_named_arm("panda", task)``): 250 Hz control, 25 kHz integration, 6 s
     circle, table contact; V orthonormal in the inertia (``basis="weighted"``); the initial

@@ -1,103 +1,177 @@
-"""idic_controller: the inertially decoupled impedance controller (IDIC) as a ROS 2 node.
+"""idic_controller: the inertially decoupled impedance controller (IDIC) as a ROS 2 managed node.
 
 A shell: it declares the parameters, converts messages (``ros/conversions.py``) and hands the
 rest to the ROS-free runtime: :class:`~ddarm_idic.runtime.controller_runtime.ControllerRuntime`
 (the pieces, what a tick does) and the mode's scheduler (``runtime/scheduler.py``: which state
-becomes a tick when), which publishes through ``ros/controller_port.py``.  Topics, parameters,
-modes and rules: ``docs/nodes.md``; the lockstep protocol: ``docs/interfaces.md``; a real arm:
-``docs/real_arm.md``.
+becomes a tick when), which publishes through ``ros/controller_port.py``.  Its lifecycle
+(``rclpy.lifecycle``): configure loads the model, declares and checks the parameters and warms
+up the tick; activate starts commanding, holding the arm where it is; deactivate sends the safe
+command for ``stop_ramp_time``, then nothing; ``autostart`` (default) does configure and
+activate at start.  Topics, parameters, modes, lifecycle and rules: ``docs/nodes.md``; the
+lockstep protocol: ``docs/interfaces.md``; a real arm: ``docs/real_arm.md``.
 """
 
 from __future__ import annotations
 
 import gc
-import os
 import signal
 import sys
-import tempfile
-import time
 
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
+from rclpy.executors import ExternalShutdownException
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS
 from ddarm_idic.core.reference import ReferenceError
 from ddarm_idic.ros.controller_port import ControllerPort
-from ddarm_idic.ros.conversions import reference_from_message
+from ddarm_idic.ros.managed_node import ManagedNode
+from ddarm_idic.ros.conversions import diagnostic_status, reference_from_message
+from ddarm_idic.ros.model_source import (
+    load_model_one_line,
+    model_from_urdf,
+    wait_for_robot_description,
+)
 from ddarm_idic.ros.executors import make_executor
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros.qos import COMMAND_WRITER_QOS, RECORD_QOS
-from ddarm_idic.ros.rclpy_internal import TakeOnlySubscription
+from ddarm_idic.ros.rclpy_internal import (
+    TakeOnlySubscription,
+)
+from ddarm_idic.ros.target_inputs import TARGET_QOS, TargetInputs
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
 from ddarm_idic.runtime.gain_staging import GainStaging
 from ddarm_idic.contract import topics as T
-from ddarm_idic.contract.controller import MODEL_SOURCE, MODEL_SOURCES, controller_parameters
+from ddarm_idic.contract.controller import (
+    AUTOSTART,
+    MODEL_SOURCE,
+    MODEL_SOURCES,
+    controller_parameters,
+)
 from ddarm_idic.runtime.law_choice import law_cross_check, law_in_effect
 from ddarm_idic.runtime.scheduler import WRENCH_POLL, make_scheduler
+from ddarm_idic.runtime.status import LifecycleStatus
 
 NODE_NAME = "idic_controller"
+SUCCESS = TransitionCallbackReturn.SUCCESS
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def load_model_one_line(load):
-    """``load()``, with what the URDF parser prints on stderr folded into the one-line error.
+class IdicControllerNode(ManagedNode):
+    """The idic_controller managed node (docs/nodes.md "Lifecycle").
 
-    urdfdom reports XML errors on the C-level stderr; on failure that text (without its
-    source-location lines) joins the StartupError message, on success it is passed on.
+    Created unconfigured with ``use_sim_time``, ``autostart`` and ``~/status``; each
+    transition's work is in ``_configure``, ``_activate``, ... (run by
+    :class:`~ddarm_idic.ros.managed_node.ManagedNode`: a StartupError fails the transition, any
+    other exception goes to error processing; both are logged with the reason).
     """
-    error = None
-    with tempfile.TemporaryFile() as captured:
-        sys.stderr.flush()
-        saved = os.dup(2)
-        os.dup2(captured.fileno(), 2)
-        try:
-            arm = load()
-        except P.StartupError as exc:
-            error = exc
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-        captured.seek(0)
-        text = captured.read().decode(errors="replace")
-    lines = [line.strip() for line in text.splitlines() if line.strip()]
-    if error is not None:
-        detail = "; ".join(line for line in lines if not line.startswith("at line "))
-        raise P.StartupError(f"{error} ({detail})" if detail else str(error))
-    if text:
-        sys.stderr.write(text)
-    return arm
 
-
-class IdicControllerNode(Node):
-    """The idic_controller node; :meth:`setup` declares parameters and may raise StartupError."""
-
-    def __init__(self, stop_requested=lambda: False):
-        super().__init__(NODE_NAME)
+    def __init__(self, stop_requested=lambda: False, freeze_gc=False, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)  # ManagedNode: transitions, owned entities
+        self._freeze_gc = freeze_gc  # the process's node (main): gc.freeze() after a configure
         P.declare_use_sim_time(self, True)  # the simulator's clock unless told otherwise
+        self.autostart = self._declare(AUTOSTART)
+        self._model_declaration_error = None  # the model parameters could not all be declared
         self._stop_requested = stop_requested
+        self.stats = None  # the tick statistics of the last configuration (the exit line)
+        self._validation = self.scheduler = self.runtime = None
+        self._status_pub = self.create_publisher(
+            DiagnosticStatus, T.CONTROLLER_STATUS.private, LATCHED)
+        self._lifecycle = LifecycleStatus()  # until configured (then the scheduler's view)
 
-    # ------------------------------------------------------------------ set-up
+    # ------------------------------------------------------------------ lifecycle
 
-    def setup(self):
-        P.declare_model_parameters(self)
+    @property
+    def lifecycle_status(self):
+        """What ~/status shows (a LifecycleStatus: the scheduler's once configured)."""
+        return self.scheduler.view if self.scheduler is not None else self._lifecycle
+
+    def _publish_lifecycle(self, state, error=""):
+        view = self.lifecycle_status
+        view.set_state(state, error)
+        self._status_pub.publish(diagnostic_status(view, self.get_name()))
+
+    def _activate(self):
+        self.scheduler.activate()
+        if not self.quiet:
+            self.get_logger().info(
+                "active: commanding, holding the end-effector where the arm is at the next valid "
+                "JointState" + (" (or joining the input received meanwhile)"
+                                if self.runtime.joiner.reference is not None
+                                or self.runtime.source.pending is not None else ""))
+
+    def _deactivate(self):
+        self.scheduler.deactivate(float(self.get_parameter("stop_ramp_time").value))
+
+    def _cleanup(self):
+        self._release()
+        self._publish_lifecycle("unconfigured")
+        self.get_logger().info("cleaned up: everything released, unconfigured")
+
+    def _shutdown(self):
+        if self.scheduler is not None:
+            self.scheduler.stop()  # active, real-time modes: the last command is the safe one
+        self._release()
+        self._publish_lifecycle("finalized")
+        self.finalized = True
+        self.get_logger().info("shut down: finalized")
+
+    def _release(self):
+        """Destroy what configure created (readers, publishers, timers, the service) and drop
+        the runtime; the parameters stay declared (rclpy cannot undeclare read-only ones)."""
+        self.release_owned()
+        if self._validation is not None:
+            self._validation.detach()
+            self._validation = None
+        if self.scheduler is not None:
+            self._lifecycle = LifecycleStatus()
+        for name in ("scheduler", "runtime", "port", "arm", "_staging", "_state_sub",
+                     "_wrench_sub"):
+            setattr(self, name, None)
+
+    # ------------------------------------------------------------------ configure
+
+    def _declare(self, spec):
+        """Declare one parameter of :func:`controller_parameters` with its descriptor (once:
+        a later configure reads the value it has)."""
+        if self.has_parameter(spec.name):
+            return self.get_parameter(spec.name).value
+        return P.declare_spec(self, spec)
+
+    def _configure(self):
+        # A parameter whose override cannot be declared stays undeclared, so a later configure
+        # meets the same override and fails with the same reason (overrides are read when the
+        # node starts: fix the file, restart the node).  The model parameters are declared as
+        # a block: after a failure inside it, its reason stands for the whole block.
+        if self._model_declaration_error is not None:
+            raise P.StartupError(self._model_declaration_error)
+        if not self.has_parameter("joints"):  # the last of the model parameters
+            try:
+                P.declare_model_parameters(self)
+            except P.StartupError as exc:
+                self._model_declaration_error = str(exc)
+                raise
         model_source = self._declare(MODEL_SOURCE)
         if model_source not in MODEL_SOURCES:
-            raise P.StartupError(f"invalid parameter model_source: must be one of {list(MODEL_SOURCES)}")
+            raise P.StartupError(
+                f"invalid parameter model_source: must be one of {list(MODEL_SOURCES)}")
         if model_source == "robot_description":
             P.model_choice(self, urdf_from_topic=True)  # a contradiction is reported before waiting
-            urdf = self._wait_for_robot_description()  # outside the capture: its log lines show
-            loader = lambda: self._model_from_urdf(urdf)  # noqa: E731
+            # outside the capture: its log lines show
+            urdf = wait_for_robot_description(self, LATCHED, self._stop_requested)
+            loader = lambda: model_from_urdf(self, urdf)  # noqa: E731
         else:
             loader = lambda: P.load_model(self)  # noqa: E731
         self.arm = arm = load_model_one_line(loader)
@@ -128,10 +202,11 @@ class IdicControllerNode(Node):
                 self.get_logger(), self._staging)
         except LawUnavailable as exc:  # a law that cannot run this task or objective
             raise P.StartupError(str(exc)) from None
+        self.stats = rt.stats
         self.port = ControllerPort(self, rt.log)
         sim_time = bool(self.get_parameter("use_sim_time").value)
         self.scheduler = make_scheduler(self.mode, rt, self.port, sim_time,
-                                        v["wait_for_reference"])
+                                        v["wait_for_reference"], active=False)
 
         if v["weighting"]:
             rt.warn_weighting_deprecated(v["weighting"])
@@ -140,55 +215,17 @@ class IdicControllerNode(Node):
         self.get_logger().info(
             f"IDIC controller ready: mode {self.mode}, {v['control_rate']:g} Hz, law {law} "
             f"({LAW_DESCRIPTIONS[law]}), joints {joints}, task rows {arm.task_axes.tolist()} "
-            f"(m={m}, n={n}, r={arm.r}), objective {v['objective']}, {v['null_basis']} null basis, safe command "
+            f"(m={m}, n={n}, r={arm.r}), objective {v['objective']}, {v['null_basis']} null basis, "
+            "safe command "
             f"{v['safe_command']}; "
             + ("no tick before /idic/reference arrives (wait_for_reference)"
                if self.scheduler.reference_wait
                else "holding the end-effector until a reference arrives")
         )
-        self.port.publish_status(self.scheduler.status)  # ready: the first status
-
-    def _declare(self, spec):
-        """Declare one parameter of :func:`controller_parameters` with its descriptor."""
-        return P.declare_spec(self, spec)
-
-    def _wait_for_robot_description(self) -> str:
-        """The URDF XML from ``robot_description`` (waits for it; Ctrl-C stops the wait)."""
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        received = []
-        sub = self.create_subscription(String, T.ROBOT_DESCRIPTION.name, received.append, latched)
-        topic = sub.topic_name
-        executor = SingleThreadedExecutor(context=self.context)
-        executor.add_node(self)
-        start = time.monotonic()
-        reported = start
-        try:
-            while not received:
-                if not self.context.ok() or self._stop_requested():
-                    raise ExternalShutdownException()
-                executor.spin_once(timeout_sec=0.1)
-                if not received and time.monotonic() - reported >= 5.0:
-                    reported = time.monotonic()
-                    self.get_logger().info(
-                        f"waiting {reported - start:.0f} s for the URDF on {topic} "
-                        "(std_msgs/String, transient local)")
-        finally:
-            executor.remove_node(self)
-            self.destroy_subscription(sub)
-        self.get_logger().info(f"arm model from {topic} ({len(received[-1].data)} characters)")
-        return received[-1].data
-
-    def _model_from_urdf(self, xml: str):
-        with tempfile.NamedTemporaryFile("w", suffix=".urdf") as urdf:
-            urdf.write(xml)
-            urdf.flush()
-            try:
-                arm = P.load_model(self, urdf_path=urdf.name)
-            except P.StartupError as exc:
-                text = str(exc).replace(f"URDF file '{urdf.name}'", "the URDF")
-                raise P.StartupError(f"robot_description: {text.replace(urdf.name, 'the URDF')}") from None
-        return arm
+        if not self.quiet:
+            self._publish_lifecycle("inactive")
+            if self._freeze_gc:
+                gc.freeze()  # as main() does after an autostart (see there)
 
     def _make_interfaces(self, reliability):
         if reliability == "auto":
@@ -197,22 +234,32 @@ class IdicControllerNode(Node):
             reliability = "reliable" if self.mode == "lockstep" else "best_effort"
         inputs = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=1,
-            reliability=ReliabilityPolicy.RELIABLE if reliability == "reliable" else ReliabilityPolicy.BEST_EFFORT,
+            reliability=(ReliabilityPolicy.RELIABLE if reliability == "reliable"
+                         else ReliabilityPolicy.BEST_EFFORT),
         )
-        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        scheduler = self.scheduler
-        self._wrench_sub = TakeOnlySubscription(self, WrenchStamped, T.WRENCH.name, inputs)
+        scheduler, own = self.scheduler, self.own
+        take_only = TakeOnlySubscription.destroy
+        self._wrench_sub = own(take_only, TakeOnlySubscription(
+            self, WrenchStamped, T.WRENCH.name, inputs))
         if self.mode == "timer":  # the timer takes the newest state itself: no callback per message
-            self._state_sub = TakeOnlySubscription(self, JointState, T.JOINT_STATES.name, inputs)
+            self._state_sub = own(take_only, TakeOnlySubscription(
+                self, JointState, T.JOINT_STATES.name, inputs))
         else:
-            self._state_sub = self.create_subscription(
+            self._state_sub = own(self.destroy_subscription, self.create_subscription(
                 JointState, T.JOINT_STATES.name, self._guarded(scheduler.on_state), inputs,
-                raw=True)
-        self.create_subscription(MultiDOFJointTrajectory, T.REFERENCE.name,
-                                 self._guarded(self._on_reference), latched)
-        self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor)
-        pub = self.create_publisher
+                raw=True))
+        own(self.destroy_subscription, self.create_subscription(
+            MultiDOFJointTrajectory, T.REFERENCE.name, self._guarded(self._on_reference), LATCHED))
+        # ~/target_pose, ~/target_twist, ~/wrench_reference (docs/nodes.md, "Driving the arm")
+        for msg_type, topic, callback in TargetInputs(self.runtime).topics:
+            own(self.destroy_subscription, self.create_subscription(
+                msg_type, topic, self._guarded(callback), TARGET_QOS))
+        own(self.destroy_service,
+            self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor))
+
+        def pub(msg_type, topic, qos):
+            return own(self.destroy_publisher, self.create_publisher(msg_type, topic, qos))
+
         # the command a driver acts on: volatile, a driver that joins late must never get old ones
         self._cmd_pub = pub(Float64MultiArray, T.COMMANDS.name, COMMAND_WRITER_QOS)
         # The record of the run (the stamped command copy and the diagnostics) keeps its last
@@ -227,13 +274,13 @@ class IdicControllerNode(Node):
         self._null_ref_pub = pub(Float64MultiArray, T.NULL_VELOCITY_REFERENCE.name, RECORD_QOS)
         self._manip_pub = pub(Float64, T.MANIPULABILITY.name, RECORD_QOS)
         self._force_pub = pub(WrenchStamped, T.CONTACT_FORCE.name, RECORD_QOS)
-        # the controller's state (ready, reference, input; docs/nodes.md), latched
-        self._status_pub = pub(DiagnosticStatus, T.CONTROLLER_STATUS.private, latched)
+        # the controller's state (lifecycle, ready, reference, input; docs/nodes.md): latched,
+        # created with the node (it reports the lifecycle state before configure too)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(scheduler.watchdog_period, self._guarded(scheduler.on_watchdog),
-                          clock=steady)
-        retry = (self.create_timer(WRENCH_POLL, self._guarded(scheduler.on_wrench_retry),
-                                   clock=steady, autostart=False)
+        own(self.destroy_timer, self.create_timer(
+            scheduler.watchdog_period, self._guarded(scheduler.on_watchdog), clock=steady))
+        retry = (own(self.destroy_timer, self.create_timer(
+            WRENCH_POLL, self._guarded(scheduler.on_wrench_retry), clock=steady, autostart=False))
                  if self.mode == "lockstep" else None)
         self.port.connect(
             self._state_sub, self._wrench_sub, retry, self._status_pub,
@@ -243,13 +290,18 @@ class IdicControllerNode(Node):
                  force=self._force_pub),
             self.joints, self.base_frame, self.arm.task_axes, self.arm.r)
         if self.mode == "timer":
-            self.create_timer(self.period_ns * 1e-9, self._guarded(scheduler.on_timer))
+            own(self.destroy_timer, self.create_timer(
+                self.period_ns * 1e-9, self._guarded(scheduler.on_timer)))
 
     def _guarded(self, callback):
         """``callback``, quiet when the context is shut down while it runs (an external
-        shutdown): the rcl context turns invalid before rclpy's ``ok()`` says so."""
+        shutdown): the rcl context turns invalid before rclpy's ``ok()`` says so.  A call of a
+        configuration that cleanup, shutdown or error processing released (the executor had it
+        queued: its readers are gone) is dropped."""
+        configuration = self.scheduler
+
         def run(*args):
-            if not self.context.ok():
+            if not self.context.ok() or self.scheduler is not configuration:
                 return
             try:
                 callback(*args)
@@ -257,7 +309,8 @@ class IdicControllerNode(Node):
                 return  # the context is shutting down: the spin loop ends by itself
             except Exception as exc:
                 text = str(exc)
-                if self.context.ok() and "context is invalid" not in text and "destruction was requested" not in text:
+                if (self.context.ok() and "context is invalid" not in text
+                        and "destruction was requested" not in text):
                     raise
         return run
 
@@ -267,7 +320,8 @@ class IdicControllerNode(Node):
         try:
             start, reference = reference_from_message(msg, self.arm, self.base_frame)
             if reference.m != self.arm.m:
-                raise ReferenceError(f"reference has {reference.m} coordinates, the task {self.arm.m}")
+                raise ReferenceError(
+                    f"reference has {reference.m} coordinates, the task {self.arm.m}")
         except ReferenceError as exc:
             kind = "reference-" + " ".join(str(exc).split()[:2])  # one throttle per kind of fault
             self.runtime.log(kind, "error",
@@ -277,23 +331,25 @@ class IdicControllerNode(Node):
 
     def _on_zero_ft_sensor(self, request, response):
         """~/zero_ft_sensor: the mean of the recent valid wrenches becomes ft_bias."""
+        if self.runtime is None:  # a request the executor had queued before a cleanup
+            response.success, response.message = False, "not configured"
+            return response
         bias, frame, count = self.runtime.wrench.bias_from_recent()
         if bias is None:
             response.success, response.message = False, f"not zeroed: {frame}"
             return response
-        result = self.set_parameters([rclpy.parameter.Parameter("ft_bias", value=[float(b) for b in bias])])[0]
+        result = self.set_parameters(
+            [rclpy.parameter.Parameter("ft_bias", value=[float(b) for b in bias])])[0]
         response.success = result.successful
         response.message = (
             f"ft_bias = {np.round(bias, 6).tolist()} (fx fy fz tx ty tz in '{frame}', mean of the "
-            f"last {count} wrenches); applied at the next tick" if result.successful else result.reason)
+            f"last {count} wrenches); applied at the next tick" if result.successful
+            else result.reason)
         self.get_logger().info(f"~/zero_ft_sensor: {response.message}")
         return response
 
     def destroy_node(self):
-        for name in ("_wrench_sub", "_state_sub"):
-            reader = getattr(self, name, None)
-            if isinstance(reader, TakeOnlySubscription):
-                reader.destroy()
+        self._release()
         return super().destroy_node()
 
 
@@ -308,8 +364,11 @@ def main(args=None):
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
-        node = IdicControllerNode(stop_requested=lambda: bool(stop))
-        node.setup()
+        node = IdicControllerNode(stop_requested=lambda: bool(stop), freeze_gc=True)
+        if node.autostart:
+            code = autostart(node)
+            if code is not None:
+                return code
         executor = make_executor()
         executor.add_node(node)
         # everything allocated so far (models, messages, compiled kernels) leaves the garbage
@@ -320,22 +379,40 @@ def main(args=None):
         # message.  spin_until_future_complete on a future that never completes, with a timeout,
         # stays in the executor between messages, idles at ~0 % and returns to see the flag.
         never = Future()
-        while rclpy.ok() and not stop:
+        while rclpy.ok() and not stop and not node.finalized:  # shutdown transition: exit
             executor.spin_until_future_complete(never, timeout_sec=0.1)
-        if stop:
+        if stop and node.scheduler is not None:
             node.scheduler.stop()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except P.StartupError as exc:
+    except P.StartupError as exc:  # autostart's own declaration
         print(f"[{NODE_NAME}] error: {exc}", file=sys.stderr, flush=True)
         return 2
     finally:
         if node is not None:
-            if hasattr(node, "runtime"):
-                print(f"[{NODE_NAME}] {node.runtime.stats.summary()}", file=sys.stderr, flush=True)
+            if node.stats is not None:
+                print(f"[{NODE_NAME}] {node.stats.summary()}", file=sys.stderr, flush=True)
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def autostart(node):
+    """``autostart``: configure and activate before spinning, as ``ros2 run`` always started
+    the node.  None when active; else the exit code (2: bad parameters or model, printed as one
+    line; 1: error processing, logged; 0: interrupted)."""
+    node.quiet = True
+    try:
+        if node.trigger_configure() != SUCCESS:
+            if node.configure_error is not None:
+                print(f"[{NODE_NAME}] error: {node.configure_error}", file=sys.stderr, flush=True)
+                return 2
+            return 1 if node.transition_error else 0
+        if node.trigger_activate() != SUCCESS:
+            return 1
+    finally:
+        node.quiet = False
+    return None
 
 
 if __name__ == "__main__":

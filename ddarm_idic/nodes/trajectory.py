@@ -87,7 +87,8 @@ def trajectory_message(path, sample_rate: float, start_ns: int, frame_id: str, o
             rot.x, rot.y, rot.z, rot.w = (float(quaternion.x), float(quaternion.y),
                                           float(quaternion.z), float(quaternion.w))
             velocity.angular.x, velocity.angular.y, velocity.angular.z = (float(v) for v in w)
-            acceleration.angular.x, acceleration.angular.y, acceleration.angular.z = (float(v) for v in dw)
+            acceleration.angular.x, acceleration.angular.y, acceleration.angular.z = (
+                float(v) for v in dw)
         point = MultiDOFJointTrajectoryPoint()
         point.transforms = [transform]
         point.velocities = [velocity]
@@ -186,9 +187,11 @@ class TrajectoryNode(Node):
                 f"({', '.join(f'{v:.4f}' for v in x0)}) m, start time {self.start_ns * 1e-9:.6f} s"
             )
             return
-        plane = (f", normal {np.round(self.path._n, 6).tolist()}" if isinstance(self.path, SpatialCircle) else "")
+        plane = (f", normal {np.round(self.path._n, 6).tolist()}"
+                 if isinstance(self.path, SpatialCircle) else "")
         turn = ("" if self.orientation is None else
-                ", orientation fixed" if self.orientation.end_orientation is None else ", orientation slerped")
+                ", orientation fixed" if self.orientation.end_orientation is None
+                else ", orientation slerped")
         self.get_logger().info(
             f"published {len(msg.points)} points: circle c = {list(self.path.center)} m{plane}, "
             f"R = {self.path.radius:g} m, T = {self.path.duration:g} s{turn}, from "
@@ -288,6 +291,12 @@ def main(args=None) -> int:
     except (P.StartupError, ValueError) as exc:
         print(f"{NODE_NAME}: error: {P.first_line(exc)}", file=sys.stderr)
         code = 2
+    except Exception:
+        if rclpy.ok():
+            raise
+        # SIGINT shut the context down inside the executor's wait (the EventsExecutor then
+        # raises a RuntimeError of its own): a normal stop
+        ignore_further_sigint()
     finally:
         if node is not None:
             node.destroy_node()

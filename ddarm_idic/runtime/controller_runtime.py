@@ -18,18 +18,22 @@ import numpy as np
 from ddarm_idic.core.controller import IdicController
 from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS, ImpedanceGains, TaskReference
+from ddarm_idic.core.payload import Payload, PayloadCarrier
 
 from . import watchdog as W
 from .command_shaper import CommandShaper
 from .control_loop import ControlLoop
-from .gain_staging import GainStaging, gain_matrix, gains_with
+from .gain_staging import GainRamp, GainStaging, PayloadRamp, gain_matrix, gains_with
 from .latency import LatencyEstimator, StatePredictor
 from .log_throttle import Throttle
+from .force_reference import ForceReference
 from .law_choice import law_in_effect, reachable_laws
 from .reference_joiner import ReferenceJoiner, describe
+from .reference_source import describe_stream_event, describe_switch
 from .safe_command import SafeCommand
 from .state_intake import JointStateIntake, StatePeriod
 from .statistics import TickStatistics
+from .target_stream import StreamLimits, TargetStream
 from .task_targets import joiner_dimension
 from .wrench_intake import WrenchIntake
 
@@ -39,6 +43,22 @@ LOG_INTERVAL = 1.0
 SLOW_TICK = 0.05
 #: Parameters that change the impedance gains.
 GAIN_NAMES = frozenset({"alpha", "Bd", "Kd", "beta_N", "kappa"})
+#: The streamed target's limit parameters and the StreamLimits field of each.
+STREAM_LIMITS = {"target_max_velocity": "velocity", "target_max_acceleration": "acceleration",
+                 "target_max_jerk": "jerk"}
+#: Parameters of the payload (ramped to like the gains, over gain_ramp_time).
+PAYLOAD_NAMES = frozenset({"payload_mass", "payload_com", "payload_inertia"})
+
+
+def stream_limits(values: dict, base: StreamLimits = StreamLimits()) -> StreamLimits:
+    """``base`` with the target_max_* values among ``values`` (pairs: translation, rotation)."""
+    return StreamLimits(**{field: tuple(float(v) for v in values.get(name, getattr(base, field)))
+                           for name, field in STREAM_LIMITS.items()})
+
+
+def _payload(values) -> Payload:
+    return Payload(float(values["payload_mass"]), tuple(float(c) for c in values["payload_com"]),
+                   tuple(float(i) for i in values["payload_inertia"]))
 
 
 class LawUnavailable(ValueError):
@@ -70,6 +90,8 @@ class ControllerRuntime:
                                kappa=v["kappa"]),
                 torque_limits=self.model_order(v["torque_limits"]), law=law,
                 basis=v["null_basis"], objective=v["objective"],
+                singular_threshold=v["singular_threshold"], null_ramp_time=v["null_ramp_time"],
+                null_speed_limit=v["null_speed_limit"], control_period=self.period_ns * 1e-9,
             )
         except ValueError as exc:
             raise LawUnavailable(f"controller_law: {exc}") from None
@@ -79,10 +101,19 @@ class ControllerRuntime:
         self.shaper = CommandShaper(order, self.period_ns * 1e-9, v["torque_rate_limit"])
         self.safe = SafeCommand(arm, v["safe_command"], self.model_order(v["hold_damping"]),
                                 self.model_order(v["torque_limits"]))
+        self.ramp = GainRamp(self.controller.gains, round(v["gain_ramp_time"] * 1e9))
+        self.stream = TargetStream(arm.task_axes, stream_limits(v), v["twist_timeout"])
+        self.force_reference = ForceReference(arm, v["base_frame"])
         self.loop = ControlLoop(arm, self.controller, self.joiner, self.shaper, self.safe,
-                                StatePredictor(arm))
+                                StatePredictor(arm), self.ramp, v["impedance_frame"],
+                                self.stream, self.force_reference, v["base_frame"])
+        self.source = self.loop.source
         self.intake = JointStateIntake(joints, order, arm.n)
-        self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"])
+        self.payload = PayloadRamp(PayloadCarrier(arm), _payload(v), self.ramp.ramp_time_ns)
+        self.loop.payload = self.payload
+        self.wrench = WrenchIntake(arm, v["ft_sign"], v["ft_bias"], tool=self.payload,
+                                   tool_compensation=v["ft_tool_compensation"])
+        self._in_band = False  # the last tick was in the singular band
         self.watchdog = W.StaleWatchdog(v["stale_periods"], v["stale_timeout_min"])
         self.latency = LatencyEstimator()
         self.state_period = StatePeriod()
@@ -133,17 +164,39 @@ class ControllerRuntime:
     def report(self, result, stamp, arrival, latency):
         """What a tick (a :class:`~ddarm_idic.runtime.control_loop.TickResult`) tells the log
         and the statistics; ``arrival``: its state callback (``perf`` clock, s)."""
+        if result.switch is not None:
+            self.logger.info(describe_switch(result.switch))
         if result.event is not None:
             self.stats.joins += result.event.plan is not None
             self.logger.info(describe(result.event))
+        if result.stream_event is not None:
+            self.logger.info(describe_stream_event(result.stream_event, self.stream.twist_timeout))
+        if self.source.tick_rejection is not None:
+            self.log("stream-refused", "error", self.source.tick_rejection)
+            self.source.tick_rejection = None
         if result.failure is not None:
             self.stats.safe_commands += 1
             self.log(result.failure.split()[0], "error",
                      f"{result.failure}: commanding the safe command ({self.safe.kind})")
+        if result.out is not None and result.out.sigma_min is not None:
+            self._report_band(result.out)
         took = self._perf() - arrival
         self.stats.tick(took, latency)
         if took > SLOW_TICK:
             self.log("slow", "warn", f"tick at {stamp * 1e-9:.6f} s took {took * 1e3:.1f} ms")
+
+    def _report_band(self, out):
+        """A throttled warning while sigma_min(J) is below singular_threshold, a line when it
+        is out again."""
+        inside = out.damping > 0.0
+        text = f"sigma_min(J) = {out.sigma_min:.4g}, m(q) = {out.manipulability:.4g}"
+        if inside:
+            self.log("singular-band", "warn", (
+                f"near a singularity: {text} < singular_threshold "
+                f"{self.controller.singular_threshold:g}: damped inverse, null reference faded"))
+        elif self._in_band:
+            self.logger.info(f"out of the singular band again: {text}")
+        self._in_band = inside
 
     def record_latency(self, latency):
         est = self.latency
@@ -161,15 +214,33 @@ class ControllerRuntime:
     def restart(self, why):
         """A new tick sequence (a restarted driver): forget what belonged to the old one."""
         self.logger.info(f"{why}: restarting the tick sequence")
-        self.joiner.resume(after_stale=False)
+        self.source.resume(after_stale=False)
         self.controller.reset()
+        self.ramp.finish(restart=True)
+        self.payload.finish()
         self.latency.reset()
         self.state_period.reset()
         self.shaper.last[:] = 0.0
 
-    def safe_command(self, elapsed_s: float) -> list:
-        """The safe command at the last valid state, ``elapsed_s`` after it (counted)."""
-        command = self.shaper.safe(self.safe.torque(self.q, self.dq, elapsed_s))
+    def activate(self):
+        """A new activation (docs/nodes.md "Lifecycle"): the next valid state is the first, its
+        pose the hold target (or the start of the join to a reference received meanwhile), as
+        at the node's start; the command rate limit ramps from the last command sent."""
+        self.source.resume(after_stale=False)
+        self.controller.reset()
+        self.ramp.finish(restart=True)
+        self.latency.reset()
+        self.state_period.reset()
+        self.watchdog = W.StaleWatchdog(self.watchdog.stale_periods, self.watchdog.floor_s)
+        self.q = self.dq = None
+        self.input_valid = False
+        self.last_state_wall = None
+
+    def safe_command(self, elapsed_s: float, q=None, dq=None) -> list:
+        """The safe command at the last valid state (or at ``q``, ``dq``), ``elapsed_s`` after
+        it (counted)."""
+        q, dq = (self.q, self.dq) if q is None else (q, dq)
+        command = self.shaper.safe(self.safe.torque(q, dq, elapsed_s))
         self.stats.safe_commands += 1
         return command
 
@@ -180,9 +251,16 @@ class ControllerRuntime:
         staged = self.staging.take()
         if not staged:
             return
-        ctl = self.controller
+        ramp, note = self.ramp, ""
+        if "gain_ramp_time" in staged:  # first: it times a gain or payload change set with it
+            ramp.ramp_time_ns = self.payload.ramp_time_ns = round(staged["gain_ramp_time"] * 1e9)
         if staged.keys() & GAIN_NAMES:
-            ctl.gains = gains_with(ctl.gains, staged, self.arm.m)
+            if ramp.ramp_time_ns > 0:
+                note = (f" (gains ramped over {ramp.ramp_time_ns * 1e-9:g} s"
+                        + (", from the gains of the ramp in progress)" if ramp.ramping else ")"))
+            ramp.set_target(gains_with(ramp.target, staged, self.arm.m))
+        if staged.keys() & STREAM_LIMITS.keys():  # validated: from the next plan, no jump
+            self.stream.set_limits(stream_limits(staged, self.stream.limits))
         setters = {
             "weighting": self._set_weighting,
             "torque_limits": self._set_torque_limits,
@@ -200,12 +278,24 @@ class ControllerRuntime:
             "join_velocity_tolerance": lambda v: setattr(self.joiner, "velocity_tolerance", v),
             "ft_sign": self.wrench.set_sign,
             "ft_bias": self.wrench.set_bias,
+            "ft_tool_compensation": lambda v: setattr(self.wrench, "tool_compensation", v),
+            "singular_threshold": lambda v: setattr(self.controller, "singular_threshold", v),
+            "null_speed_limit": lambda v: setattr(self.controller, "null_speed_limit", v),
+            "null_ramp_time": lambda v: setattr(self.controller, "null_ramp_time", v),
+            "twist_timeout": self.stream.set_twist_timeout,
         }
+        if staged.keys() & PAYLOAD_NAMES:  # the three together: the new target, ramped to
+            target = self.payload.target
+            self.payload.change(_payload({
+                "payload_mass": target.mass, "payload_com": target.com,
+                "payload_inertia": target.inertia, **staged}))
+            if self.payload.ramping:
+                note += f" (payload ramped over {self.payload.ramp_time_ns * 1e-9:g} s)"
         for name, value in staged.items():
             if name in setters:
                 setters[name](value)
         self.update_wrench_age()
-        self.logger.info(f"applied {sorted(staged)}")
+        self.logger.info(f"applied {sorted(staged)}{note}")
 
     def warn_weighting_deprecated(self, weighting):
         law = law_in_effect(self.controller_law, weighting)[0]

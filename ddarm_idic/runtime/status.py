@@ -5,15 +5,23 @@ each change): the ``mode``; ``state_input`` ``none`` (no valid JointState yet), 
 ``stale`` (real-time modes: the safe command is commanded); ``reference`` ``none`` or
 ``received``; ``holding_for_reference`` ``true`` while a lockstep controller with
 ``wait_for_reference`` holds its first tick; ``wrench_publishers`` the publishers its wrench
-reader has matched.  The level is ``warn`` while stale, else ``ok``.  Only rare events change
-it (never every tick).  ROS-free.
+reader has matched; ``source`` which input drives the target: ``reference`` (/idic/reference,
+or the hold before one), ``target_pose`` or ``target_twist`` (runtime/reference_source.py).
+The level is ``warn`` while stale, else ``ok``.  Only rare events change it (never every
+tick).  A managed node shows its lifecycle state in front of these (:class:`LifecycleStatus`).
+ROS-free.
 """
 
 from __future__ import annotations
 
+from .reference_source import SOURCES
+
 #: The keys of :meth:`ControllerStatus.values`, in order.
-KEYS = ("mode", "state_input", "reference", "holding_for_reference", "wrench_publishers")
+KEYS = ("mode", "state_input", "reference", "holding_for_reference", "wrench_publishers",
+        "source")
 STATE_INPUTS = ("none", "valid", "stale")
+#: What the message says the controller follows, per source.
+FOLLOWING = {"target_pose": "following ~/target_pose", "target_twist": "following ~/target_twist"}
 
 
 class ControllerStatus:
@@ -25,6 +33,7 @@ class ControllerStatus:
         self.reference = "none"
         self.holding_for_reference = bool(holding_for_reference)
         self.wrench_publishers = 0
+        self.source = "reference"
 
     def set(self, **fields) -> bool:
         """Change the given fields; True when one of them has a new value."""
@@ -34,6 +43,8 @@ class ControllerStatus:
                 raise KeyError(f"not a status field: {key}")
             if key == "state_input" and value not in STATE_INPUTS:
                 raise ValueError(f"state_input must be one of {STATE_INPUTS}, got {value!r}")
+            if key == "source" and value not in SOURCES:
+                raise ValueError(f"source must be one of {SOURCES}, got {value!r}")
             if getattr(self, key) != value:
                 setattr(self, key, value)
                 changed = True
@@ -51,6 +62,8 @@ class ControllerStatus:
             return "waiting for /idic/reference (wait_for_reference)"
         if self.state_input == "none":
             return "ready, waiting for the first valid JointState"
+        if self.source in FOLLOWING:
+            return "controlling: " + FOLLOWING[self.source]
         if self.reference == "none":
             return "controlling: holding the end-effector until a reference arrives"
         return "controlling: following the reference"
@@ -63,3 +76,58 @@ class ControllerStatus:
             text = ("true" if value else "false") if isinstance(value, bool) else str(value)
             out.append((key, text))
         return out
+
+
+#: The primary states of a managed node (lifecycle_msgs/msg/State labels), docs/nodes.md.
+LIFECYCLE_STATES = ("unconfigured", "inactive", "active", "finalized")
+
+
+class LifecycleStatus:
+    """What ``~/status`` shows of a managed controller: the ``lifecycle`` state first, then the
+    :class:`ControllerStatus` fields once configured (``controller``: None before).
+
+    ``stopping_s``: while a deactivated controller sends its stop ramp (the safe command), its
+    duration (``stop_ramp_time``, s); ``error``: why the last transition failed (level
+    ``error`` until a transition succeeds).  Active, the message and level are the
+    controller's own.
+    """
+
+    def __init__(self, controller=None, state: str = "unconfigured"):
+        self.controller = controller
+        self.state = state
+        self.stopping_s = None
+        self.error = ""
+
+    def set_state(self, state: str, error: str = ""):
+        if state not in LIFECYCLE_STATES:
+            raise ValueError(f"lifecycle state must be one of {LIFECYCLE_STATES}, got {state!r}")
+        self.state, self.error = state, error
+        if state != "inactive":
+            self.stopping_s = None
+
+    @property
+    def level(self) -> str:
+        if self.error:
+            return "error"
+        if self.state == "active" and self.controller is not None:
+            return self.controller.level
+        return "ok"
+
+    @property
+    def message(self) -> str:
+        if self.state == "active" and self.controller is not None:
+            return self.controller.message
+        if self.state == "inactive":
+            if self.stopping_s is not None:
+                return (f"inactive: stopping, the safe command for {self.stopping_s:g} s "
+                        "(stop_ramp_time), then none")
+            return "inactive: not commanding (activate: hold the arm where it is)"
+        if self.state == "unconfigured":
+            return (f"unconfigured: {self.error}" if self.error
+                    else "unconfigured (configure: load the model, check the parameters)")
+        return "finalized: shut down, nothing commanded"
+
+    def values(self) -> list:
+        """[("lifecycle", state)] then the controller's (key, text) pairs."""
+        rest = self.controller.values() if self.controller is not None else []
+        return [("lifecycle", self.state)] + rest
