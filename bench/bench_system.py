@@ -95,7 +95,8 @@ def run_once(index: int, tmp: Path, variant: str, mode: str = "lockstep") -> dic
     watch: dict = {}
     load_before = os.getloadavg()
     started = time.monotonic()
-    watcher = threading.Thread(target=first_command_watcher, args=(env, started, watch), daemon=True)
+    watcher = threading.Thread(target=first_command_watcher, args=(env, started, watch),
+                               daemon=True)
     watcher.start()
     log = tmp / f"bringup_{name}.log"
     code, wall, sampler = run_logged(cmd, env, log, timeout=900)
@@ -135,9 +136,11 @@ def run_once(index: int, tmp: Path, variant: str, mode: str = "lockstep") -> dic
         "contact_force_at_path_midpoint_N": figures.get("contact_force_at_path_midpoint_N"),
     }
     if record:
-        metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        metadata = yaml.safe_load(
+            (bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
         run["messages_recorded"] = metadata["message_count"]
-        counts = {t["topic_metadata"]["name"]: t["message_count"] for t in metadata["topics_with_message_count"]}
+        counts = {t["topic_metadata"]["name"]: t["message_count"]
+                  for t in metadata["topics_with_message_count"]}
         run["joint_states_recorded"] = counts.get(T.JOINT_STATES.name)
         run["wrenches_recorded"] = counts.get(T.WRENCH.name)
         run["messages_lost"] = (read_recorder_summary(bag) or {}).get("lost")
@@ -156,16 +159,20 @@ def aggregate(runs: list) -> dict:
         "load_average_1min": summary([r["load_average_before"][0] for r in runs]
                                      + [r["load_average_after"][0] for r in runs]),
         "start_to_first_control_tick_s": summary(
-            [r["first_command_s"] for r in runs if r["first_command_s"] is not None] or [float("nan")]),
-        "core_s_per_sim_s": {n: summary([r["core_s_per_sim_s"][n] for r in runs if n in r["core_s_per_sim_s"]])
-                             for n in names},
-        "cpu_s_whole_process": {n: summary([r["processes"][n]["cpu_s"] for r in runs if n in r["processes"]])
-                                for n in names},
+            [r["first_command_s"] for r in runs if r["first_command_s"] is not None]
+            or [float("nan")]),
+        "core_s_per_sim_s": {
+            n: summary([r["core_s_per_sim_s"][n] for r in runs if n in r["core_s_per_sim_s"]])
+            for n in names},
+        "cpu_s_whole_process": {
+            n: summary([r["processes"][n]["cpu_s"] for r in runs if n in r["processes"]])
+            for n in names},
         "core_s_per_sim_s_all_processes": summary(
             [r["core_s_per_sim_s_all_processes"] for r in runs
              if r.get("core_s_per_sim_s_all_processes") is not None] or [float("nan")]),
         "peak_memory_mb_per_process": {
-            n: summary([r["processes"][n]["peak_memory_mb"] for r in runs if n in r["processes"]]) for n in names},
+            n: summary([r["processes"][n]["peak_memory_mb"] for r in runs if n in r["processes"]])
+            for n in names},
         "max_free_motion_error_m": [r["max_free_motion_error_m"] for r in runs],
         "peak_contact_force_N": [r["peak_contact_force_N"] for r in runs],
         "contact_force_at_path_midpoint_N": [r["contact_force_at_path_midpoint_N"] for r in runs],
@@ -250,7 +257,8 @@ def main(argv=None):
                 "realtime_no_recording"):
         agg = payload[key]
         if agg:
-            print(f"whole system, {key.replace('_', ' ')}: RTF {agg['real_time_factor']['median']:.2f} "
+            print(f"whole system, {key.replace('_', ' ')}: "
+                  f"RTF {agg['real_time_factor']['median']:.2f} "
                   f"(load {agg['load_average_1min']['median']:.1f}), first tick after "
                   f"{agg['start_to_first_control_tick_s']['median']:.2f} s")
     print(f"-> {path}")

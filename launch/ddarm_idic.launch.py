@@ -1,9 +1,9 @@
 """Launch the ddarm_idic nodes on a ROS 2 Jazzy install, with the rules of `bringup`.
 
-    ros2 launch ddarm_idic ddarm_idic.launch.py                       # lockstep, runs until Ctrl-C
-    ros2 launch ddarm_idic ddarm_idic.launch.py duration:=6.6         # the paper scenario, then exit
-    ros2 launch ddarm_idic ddarm_idic.launch.py mode:=realtime        # wall-clock simulator, realtime controller
-    ros2 launch ddarm_idic ddarm_idic.launch.py record:=/tmp/idic_bag # also record a bag
+    ros2 launch ddarm_idic ddarm_idic.launch.py                    # lockstep, until Ctrl-C
+    ros2 launch ddarm_idic ddarm_idic.launch.py duration:=6.6      # the paper scenario, then exit
+    ros2 launch ddarm_idic ddarm_idic.launch.py mode:=realtime     # wall-clock sim and controller
+    ros2 launch ddarm_idic ddarm_idic.launch.py record:=/tmp/bag   # also record a bag
 
 Arguments: ``params_file`` (default: the installed config/ddarm_idic.yaml), ``mode``
 (lockstep | realtime; the controller runs in the same mode), ``duration``
@@ -76,7 +76,8 @@ REMAPPINGS = {
     ],
 }
 
-# bringup's defaults (--sigint-timeout 3, the recorder 4x, --sigterm-timeout 1.5, --match-timeout 30)
+# bringup's defaults (--sigint-timeout 3, the recorder 4x, --sigterm-timeout 1.5,
+# --match-timeout 30)
 SIGINT_TIMEOUT_S = 3.0
 RECORDER_SIGINT_TIMEOUT_S = 4 * SIGINT_TIMEOUT_S
 SIGTERM_TIMEOUT_S = 1.5
@@ -153,7 +154,8 @@ def start_after_gate(node):
             return None
         if event.returncode == 0:
             return [node]
-        return [EmitEvent(event=Shutdown(reason=f"launch_gate exited with code {event.returncode}"))]
+        reason = f"launch_gate exited with code {event.returncode}"
+        return [EmitEvent(event=Shutdown(reason=reason))]
 
     return on_exit
 
@@ -195,8 +197,9 @@ def launch_setup(context):
             writes_bag=bool(record) and not over_dds),
         # lockstep: no tick before the reference, whatever the discovery order (bringup's rule)
         "idic_controller": ros_node(
-            "idic_controller", [params_file, {"mode": "lockstep", "wait_for_reference": True} if lockstep
-                                else {"mode": "realtime"}]),
+            "idic_controller",
+            [params_file, {"mode": "lockstep", "wait_for_reference": True} if lockstep
+             else {"mode": "realtime"}]),
     }
     if over_dds:
         nodes["recorder"] = ros_node("recorder", [params_file, {"output": record}])
@@ -211,12 +214,14 @@ def launch_setup(context):
 
     actions = []  # the handlers first, then the first process (its start event finds them)
     for previous, following in zip(chain, chain[1:]):
-        actions.append(RegisterEventHandler(OnProcessStart(target_action=previous, on_start=[following])))
+        actions.append(RegisterEventHandler(
+            OnProcessStart(target_action=previous, on_start=[following])))
     if gate is not None:
         actions.append(RegisterEventHandler(OnProcessExit(target_action=gate,
                                                           on_exit=start_after_gate(nodes["simulator"]))))
     for name, node in nodes.items():
-        actions.append(RegisterEventHandler(OnProcessExit(target_action=node, on_exit=shutdown_on_exit(name))))
+        actions.append(RegisterEventHandler(
+            OnProcessExit(target_action=node, on_exit=shutdown_on_exit(name))))
     actions.append(chain[0])
     return actions
 
@@ -229,7 +234,8 @@ def generate_launch_description():
         DeclareLaunchArgument("mode", default_value="lockstep",
                               description="lockstep | realtime", choices=["lockstep", "realtime"]),
         DeclareLaunchArgument("duration", default_value="0.0",
-                              description="s of sim time before the simulator exits; 0 runs forever"),
+                              description="s of sim time before the simulator exits; "
+                                          "0 runs forever"),
         DeclareLaunchArgument("record", default_value="",
                               description="bag path; empty: no recording"),
         DeclareLaunchArgument("record_over_dds", default_value="false",

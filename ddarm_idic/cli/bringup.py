@@ -204,13 +204,15 @@ class Metrics:
         s = msg.header.stamp
         v = msg.vector
         with self.lock:
-            self.errors.append((s.sec * NS + s.nanosec, math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z)))
+            self.errors.append((s.sec * NS + s.nanosec,
+                                math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z)))
 
     def on_force(self, msg):
         s = msg.header.stamp
         f = msg.wrench.force
         with self.lock:
-            self.forces.append((s.sec * NS + s.nanosec, math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)))
+            self.forces.append((s.sec * NS + s.nanosec,
+                                math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)))
 
     def on_error_raw(self, raw: bytes):
         """:meth:`on_error` of a serialized Vector3Stamped (no message object per tick)."""
@@ -328,7 +330,8 @@ class Bringup:
         if a.duration is not None:
             sim += ["-p", f"duration:={float(a.duration)!r}"]
         cmds.append(("simulator", sim))
-        controller = base("idic_controller") + ["-p", f"mode:={'lockstep' if lockstep else 'realtime'}"]
+        mode = "lockstep" if lockstep else "realtime"
+        controller = base("idic_controller") + ["-p", f"mode:={mode}"]
         if lockstep:
             # no tick before the path: whichever of the state and the reference discovery delivers
             # first, the run has the path from its first tick (lockstep is a function of sim time)
@@ -388,7 +391,8 @@ class Bringup:
             if self.signals or any(c.poll() is not None for c in self.children):
                 return False
             self.spin(0.05)
-        self.say(f"no controller after {self.args.match_timeout:g} s; starting the simulator anyway")
+        self.say(f"no controller after {self.args.match_timeout:g} s; "
+                 "starting the simulator anyway")
         return True
 
     def say(self, text):
@@ -678,7 +682,8 @@ def build_parser():
 
     parser = argparse.ArgumentParser(prog="bringup", description=__doc__.splitlines()[0])
     parser.add_argument("--params-file", type=Path, default=default_config_path(),
-                        help="ROS 2 parameter file for every node (default: the package's config/ddarm_idic.yaml)")
+                        help="ROS 2 parameter file for every node "
+                             "(default: the package's config/ddarm_idic.yaml)")
     parser.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
                         help="lockstep: simulator waits for every command; realtime: wall-clock "
                              "simulator, controller ticking on its states (the real-arm mode)")
@@ -693,9 +698,9 @@ def build_parser():
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help="write metrics_nodes.json into DIR")
     parser.add_argument("--match-timeout", type=float, default=30.0,
-                        help="s to wait (lockstep) for the controller's reference before turning the "
-                             "simulator's copies on anyway, (realtime) for the controller before "
-                             "starting the simulator anyway")
+                        help="s to wait (lockstep) for the controller's reference before "
+                             "turning the simulator's copies on anyway, (realtime) for the "
+                             "controller before starting the simulator anyway")
     parser.add_argument("--sigint-timeout", type=float, default=3.0,
                         help="s to wait after SIGINT before SIGTERM (the process writing the "
                              "bag gets 4x)")
@@ -708,7 +713,8 @@ def configure_discovery(environ) -> str | None:
     """The discovery settings of the simulated setup, in ``environ`` (bringup's own, inherited by
     the nodes): ROS_AUTOMATIC_DISCOVERY_RANGE LOCALHOST unless set, and the Fast DDS discovery
     profile where it applies (:mod:`ddarm_idic.ros.discovery_profile`); returns the profile."""
-    environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") or "LOCALHOST"
+    environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = (environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE")
+                                                or "LOCALHOST")
     profile = discovery_profile(environ)
     if profile:
         environ[PROFILE_VARIABLE] = profile
@@ -721,11 +727,12 @@ def main(argv=None) -> int:
         print(f"[bringup] Fast DDS discovery profile: {profile}", flush=True)
     args = build_parser().parse_args(argv)
     if not args.params_file.is_file():
-        print(f"bringup: error: parameter file '{args.params_file}' does not exist", file=sys.stderr)
+        print(f"bringup: error: parameter file '{args.params_file}' does not exist",
+              file=sys.stderr)
         return 2
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
-        print(f"bringup: error: --duration must be a positive number of seconds, got {args.duration}",
-              file=sys.stderr)
+        print("bringup: error: --duration must be a positive number of seconds, "
+              f"got {args.duration}", file=sys.stderr)
         return 2
     try:
         return Bringup(args).run()

@@ -51,10 +51,10 @@ def test_rotational_inertia_adds_angular_terms_only():
     H0 = mass_matrix(arm, Q)
     inertia = (0.004, 0.006, 0.003, 0.001, -0.0005, 0.0002)
     ixx, iyy, izz, ixy, ixz, iyz = inertia
-    I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    inertia_matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     loaded = with_payload(arm, Payload(0.0, (0.0, 0.0, 0.0), inertia))
     Jc, R = point_jacobian(arm, Q, (0.0, 0.0, 0.0))
-    np.testing.assert_allclose(mass_matrix(loaded, Q) - H0, Jc[3:].T @ R @ I @ R.T @ Jc[3:],
+    np.testing.assert_allclose(mass_matrix(loaded, Q) - H0, Jc[3:].T @ R @ inertia_matrix @ R.T @ Jc[3:],
                                atol=1e-12)
     np.testing.assert_allclose(gravity(loaded, Q), gravity(arm, Q), atol=1e-12)
 
