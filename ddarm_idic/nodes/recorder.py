@@ -12,7 +12,6 @@ docs/recording.md (parameters: ``ddarm_idic/contract/recorder.py``).
 from __future__ import annotations
 
 import faulthandler
-import json
 import signal
 import sys
 import threading
@@ -26,22 +25,16 @@ from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
-from rosbags.rosbag2 import Writer
 
 from ddarm_idic.bag.files import (
-    BAG_VERSION,
     BagPathError,
     UnknownTypeError,
     check_output_path,
     default_bag_path,
     message_definition,
-    storage_plugin,
 )
-from ddarm_idic.bag.mcap_batch import McapBatchWriter
-from ddarm_idic.bag.recording import (
-    RESERVE_BYTES, SUMMARY_KEY, TopicRecord, bag_qos, make_reserve, recording_summary,
-    release_reserve, summary_text,
-)
+from ddarm_idic.bag.recording import TopicRecord, bag_qos, recording_summary, summary_text
+from ddarm_idic.bag.sink import CHECKPOINT_PERIOD_S, BagSink
 from ddarm_idic.contract import topics as T
 from ddarm_idic.contract.recorder import NODE_NAME, RECORDER_PARAMETERS
 from ddarm_idic.ros import parameters as P
@@ -58,13 +51,6 @@ FEED_ROUND_PERIOD_S = 0.02
 #: and per-topic overhead would cost more than the message); the DDS readers buffer meanwhile
 ROUND_PERIOD_S = 0.005
 FINAL_DRAIN_S = 5.0  # s of wall time the final drain may take after a stop request
-#: s of wall time between sqlite3 commits: rosbags keeps one transaction open until close, so a
-#: full disk or a SIGKILL would otherwise lose the whole recording, not only its last second.
-CHECKPOINT_PERIOD_S = 1.0
-#: sqlite3: bytes of messages written since the last commit that make a commit before
-#: CHECKPOINT_PERIOD_S is up (a full disk then loses at most this much: a whole second at 25 kHz
-#: was more than a small disk held, and its failed commit took the topics' definitions with it)
-CHECKPOINT_BYTES = RESERVE_BYTES // 2
 
 
 class BagRecorder(Node):
@@ -107,10 +93,7 @@ class BagRecorder(Node):
         self._stop = threading.Event()
         self._subscriptions_changed = True
         self.done = Future()
-        self.writer = None
-        self._batch_writer = None  # McapBatchWriter of the open MCAP writer, None: Writer.write
-        self._reserve = None
-        self._uncommitted = 0  # sqlite3: message bytes written since the last commit
+        self.writer = None  # the BagSink while the bag is open
         self.error = None
         self._busy = 0.0  # s the drain thread spent taking and writing (throughput figure)
         self._first_take = self._last_take = None  # perf_counter of the first / last batch
@@ -169,18 +152,14 @@ class BagRecorder(Node):
 
     def _run(self):
         try:
-            writer = Writer(self.bag_path, version=BAG_VERSION,
-                            storage_plugin=storage_plugin(self.storage))
-            writer.open()
+            self.writer = sink = BagSink(self.bag_path, self.storage)
         except Exception as exc:
             self.error = f"cannot create bag '{self.bag_path}': {exc}"
             self._opened.set()
             self._finish()
             return
-        self.writer = writer
-        self._batch_writer = McapBatchWriter.for_writer(writer)
         try:
-            self._reserve = make_reserve(self.bag_path)
+            sink.reserve()
         except OSError as exc:
             self.error = (f"cannot create bag '{self.bag_path}': no room for the close reserve: "
                           f"{exc}")
@@ -194,9 +173,7 @@ class BagRecorder(Node):
             self.error = f"recording stopped: {type(exc).__name__}: {exc}"
             self.get_logger().error(self.error)
         finally:
-            # room for the last chunk, the summary and metadata.yaml
-            release_reserve(self._reserve)
-            self._reserve = None
+            sink.release_reserve()  # room for the last chunk, the summary and metadata.yaml
             try:
                 self._close()
             except Exception as exc:
@@ -282,7 +259,6 @@ class BagRecorder(Node):
             record.name, record.msgtype, msgdef=msgdef, rihs01=rihs01,
             offered_qos_profiles=[bag_qos(i.qos_profile) for i in infos],
         )
-        self._checkpoint()  # sqlite3: the topic and its definition are durable before any message
         return record.connection
 
     # ------------------------------------------------------------------ hot path
@@ -332,8 +308,8 @@ class BagRecorder(Node):
                 if stopping:
                     return
                 now = time.monotonic()
-                if now >= next_checkpoint or self._uncommitted >= CHECKPOINT_BYTES:
-                    self._checkpoint()
+                if now >= next_checkpoint or self.writer.checkpoint_due():
+                    self.writer.checkpoint()
                     next_checkpoint = now + CHECKPOINT_PERIOD_S
                 if now >= next_discovery:
                     self._discover()
@@ -342,13 +318,6 @@ class BagRecorder(Node):
                     if now > next_report:  # not on the first round
                         self._log_counts("recording")
                     next_report = now + self.report_period
-
-    def _checkpoint(self):
-        """Make what was written so far durable (sqlite3: commit; raises on a full disk)."""
-        conn = getattr(getattr(self.writer, "storage", None), "conn", None)
-        if conn is not None and conn.in_transaction:
-            conn.commit()
-        self._uncommitted = 0
 
     def _take_round(self, records, takers, fed, now_ns, sim_time, until=None):
         """Take up to ``max_batch`` queued messages per subscribed topic, and what the
@@ -401,28 +370,14 @@ class BagRecorder(Node):
     def _write(self, record, batch):
         """Write ``batch``, a list of (bag timestamp ns, serialized bytes), on ``record``."""
         record.received += len(batch)
-        connection = record.connection or self._connection(record)
-        if self._batch_writer is not None:
-            self._batch_writer.write(connection, batch)
-        else:
-            write = self.writer.write
-            for stamp, data in batch:
-                write(connection, stamp, data)
-                self._uncommitted += len(data)
+        self.writer.write(record.connection or self._connection(record), batch)
         record.written += len(batch)
 
     def _write_fed(self, record, stamps, data):
         """Write what ``record``'s feed gave: ``stamps`` and their messages back to back."""
         record.received += len(stamps)
-        connection = record.connection or self._connection(record)
-        size = record.feed.size
-        if self._batch_writer is not None:
-            self._batch_writer.write_fixed(connection, stamps, data, size)
-        else:
-            write = self.writer.write
-            for k, stamp in enumerate(stamps):
-                write(connection, stamp, bytes(data[k * size:(k + 1) * size]))
-            self._uncommitted += len(data)
+        self.writer.write_fixed(record.connection or self._connection(record), stamps, data,
+                                record.feed.size)
         record.written += len(stamps)
 
     # ------------------------------------------------------------------ shutdown
@@ -436,8 +391,7 @@ class BagRecorder(Node):
         if writer is None:
             return
         summary = self.summary()
-        writer.set_custom_data(SUMMARY_KEY, json.dumps(summary, sort_keys=True))
-        writer.close()
+        writer.close(summary)
         self._log_counts("recorded", summary)
 
     def _log_counts(self, verb, summary=None):
