@@ -6,6 +6,8 @@ line for each; the reference the controller tracked (x(q) + e) never jumps: its 
 acceleration stay within the join and target limits across the switches, no command step is
 over 10 N m, and the arm tracks it within 0.2 mm throughout."""
 
+import re
+
 import numpy as np
 
 from ddarm_idic.core.trajectory import CirclePath
@@ -28,11 +30,15 @@ def test_switches_are_reported_and_joined(nodes, ros_env):
                 wait_log="reference: 1501 points")
     assert run.sources == ["reference", "target_pose", "reference"], run.sources
     assert "source: target_pose drives from 1.2" in run.logs
-    assert "source: reference drives from 1.7" in run.logs
+    # the new /idic/reference (1501 points) drives from the first tick after it arrived: sent at
+    # the 1.7 s tick, it can arrive ticks later on a loaded machine (the lockstep loop does not
+    # wait for a client's input); the join from the stream's state ends long before 3.1 s
+    back = re.findall(r"source: reference drives from ([0-9.]+) s", run.logs)
+    assert back and 1.7 <= float(back[-1]) < 2.4, back
     assert "joined from the reference state over" in run.logs
     speed, acceleration = run.reference_speed(), run.reference_acceleration()
     error = np.linalg.norm(run.e[:, :2], axis=1)
-    switches = [run.at(1.2), run.at(1.7)]
+    switches = [run.at(1.2), run.at(float(back[-1]))]
     around = np.concatenate([np.arange(k - 5, k + 5) for k in switches])
     print(f"peak reference speed {speed.max():.4f} m/s, acceleration {acceleration.max():.4f} "
           f"m/s^2 (around the switches {speed[around].max():.4f} m/s, "

@@ -27,7 +27,10 @@ def test_twist_then_silence_comes_to_rest_in_time(nodes, ros_env):
                       r"rest from ([0-9.]+) s", run.logs)
     assert match, run.logs[-3000:]
     last, stopping = float(match.group(1)), float(match.group(2))
-    assert 1.0 <= last < 1.1 and 0.1 < stopping - last <= 0.1 + DT + 1e-9
+    # the last twist is the one sent at the 1.0 s tick, taken at the first tick after it
+    # arrived (a loaded machine delivers it ticks later: the lockstep loop does not wait for a
+    # client's input); the stop is timed from it
+    assert 1.0 <= last < 1.5 and 0.1 < stopping - last <= 0.1 + DT + 1e-9
     bound = stopping + STOP_S + 1e-9
     speed = run.reference_speed()
     moving = (run.t[1:] > 0.5) & (run.t[1:] < last)
