@@ -9,6 +9,7 @@ import threading
 import time
 from pathlib import Path
 
+from bench.domains import DOMAIN_IDS, DOMAIN_LOCK_DIR, acquire_domain_id, try_lock
 from ddarm_idic.cli.bringup import parse_summary as parse_summary_line
 from ddarm_idic.ros.discovery_profile import PROFILE_VARIABLE, discovery_profile
 
@@ -16,13 +17,39 @@ BIN = Path(sys.executable).parent
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 
 
+_HELD_DOMAINS: dict = {}  # domain id -> its lock file, held by this process until it exits
+
+
+def _hold(domain: int) -> bool:
+    """Whether this process holds ``domain``'s lock (now or from an earlier call)."""
+    if domain not in _HELD_DOMAINS:
+        handle = try_lock(domain)
+        if handle is None:
+            return False
+        _HELD_DOMAINS[domain] = handle
+    return True
+
+
 def bench_env(domain_offset: int = 0) -> dict:
     """Environment with a ROS_DOMAIN_ID of its own (benchmarks never see test runs).
 
-    ``BENCH_ROS_DOMAIN_ID`` fixes it (on a machine shared with other ROS 2 runs)."""
+    The id is locked for this process's lifetime as the tests lock theirs (bench/domains.py),
+    so a test suite beside a benchmark never joins its domain. ``BENCH_ROS_DOMAIN_ID`` fixes it
+    (on a machine shared with other ROS 2 runs); a fixed id another run holds is an error."""
     env = dict(os.environ)
     fixed = os.environ.get("BENCH_ROS_DOMAIN_ID")
-    env["ROS_DOMAIN_ID"] = fixed if fixed else str(200 + (os.getpid() + domain_offset) % 30)
+    if fixed:
+        domain = int(fixed)
+        if not _hold(domain):
+            raise RuntimeError(f"BENCH_ROS_DOMAIN_ID={fixed}: another run holds that domain "
+                               f"(its lock in {DOMAIN_LOCK_DIR}); choose another or leave it unset")
+    else:
+        ids = list(reversed(DOMAIN_IDS))  # from the top: the tests start at their pid's offset
+        domain = ids[domain_offset % len(ids)]
+        if not _hold(domain):
+            domain, handle = acquire_domain_id(ids)
+            _HELD_DOMAINS[domain] = handle
+    env["ROS_DOMAIN_ID"] = str(domain)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     # bringup's discovery profile for the benchmark's own participants too (the first-tick
     # watcher): a watcher on Fast DDS's defaults could see a busy node seconds late

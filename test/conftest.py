@@ -7,8 +7,6 @@ runs never see each other's topics, and discovery stays on this host.
 from __future__ import annotations
 
 import ast
-import fcntl
-import itertools
 import os
 import signal
 import subprocess
@@ -18,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from bench.domains import DOMAIN_IDS, MAKE_DEMO_DOMAIN_ID, acquire_domain_id  # noqa: F401
 from ddarm_idic.contract.recorder import DEFAULT_TOPICS
 
 #: the recorder's start line with its default topic list (config/ddarm_idic.yaml has the same)
@@ -27,30 +26,8 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "ddarm_idic.yaml"
 BIN = Path(sys.executable).parent
 
-# Domain ids 1..232 are valid for Fast DDS.  Each test holds an exclusive lock on its id for its
-# whole duration (a lock file per id, shared by every pytest process on this machine), so two
-# suites running at once (two clones, CI beside a developer) never share a domain.  The search
-# starts at a pid-dependent offset so that parallel suites rarely contend for the same file.
-DOMAIN_LOCK_DIR = Path(os.environ.get("DDARM_IDIC_DOMAIN_LOCK_DIR", "/tmp/ddarm_idic_ros_domains"))
-MAKE_DEMO_DOMAIN_ID = 77  # the Makefile's DEMO_ROS_DOMAIN_ID: a demo beside the tests stays apart
-DOMAIN_IDS = [d for d in range(1, 233) if d != MAKE_DEMO_DOMAIN_ID]
-_domain_offset = itertools.count(os.getpid() * 7)
-
-
-def acquire_domain_id():
-    """(domain id, open lock file): the first id from a moving offset whose lock is free."""
-    DOMAIN_LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    start = next(_domain_offset)
-    for i in range(len(DOMAIN_IDS)):
-        domain = DOMAIN_IDS[(start + i) % len(DOMAIN_IDS)]
-        handle = open(DOMAIN_LOCK_DIR / f"{domain}.lock", "a")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            continue
-        return domain, handle
-    raise RuntimeError(f"all ROS domain ids {DOMAIN_IDS} are locked in {DOMAIN_LOCK_DIR}")
+# Each test's ROS_DOMAIN_ID: an exclusive lock on it for the test's whole duration, shared with
+# every pytest process and benchmark on this machine (bench/domains.py).
 
 
 @pytest.fixture
