@@ -68,6 +68,11 @@ def run(make_node, name, args=None):
                 print(f"[{name}] {node.stats.summary()}", file=sys.stderr, flush=True)
             node.destroy_node()
         rclpy.try_shutdown()
+        # the frozen objects back to the collector, collected now: a frozen one is never freed,
+        # and nanobind (ruckig's bindings) reports every instance still alive at exit as a leak
+        node = None
+        gc.unfreeze()
+        gc.collect()
     return 0
 
 
