@@ -42,6 +42,7 @@ STALE_WARN_RE = re.compile(r"\[WARN\] \[(\d+)\.(\d+)\] \[idic_controller\]: no v
 SAFE_RE = re.compile(r"\((\d+) waited for their wrench, (\d+) joins, (\d+) safe commands\)")
 LATENCY_RE = re.compile(r"state stamp to command published ([\d.]+) ms median, "
                         r"([\d.]+) ms p99, ([\d.]+) ms max")
+SLOW_TICK_RE = re.compile(r"tick at ([\d.]+) s took ([\d.]+) ms")
 SUMMARY_RE = re.compile(r"summary cycles=(\d+) late_cycles=(\d+) max_late_s=([\d.]+) "
                         r"commands=(\d+) rejected_commands=(\d+) peak_contact_force_N=(\S+)")
 
@@ -293,6 +294,68 @@ def stop_loaders(loaders):
         proc.wait()
 
 
+PROBE_FIFO = 90  # with --fifo: the stall probes' priority, above every node
+
+
+class StallProbes:
+    """One :mod:`bench.stall_probe` per CPU (at FIFO 90 with ``--fifo``): the largest gap each
+    CPU gave nobody, per second; and the host's steal time (/proc/stat). A node's stall with no
+    probe gap is the node's own; one with a probe gap on every CPU is the machine's."""
+
+    def __init__(self, fifo: bool):
+        prio = ["chrt", "-f", str(PROBE_FIFO)] if fifo else []
+        self.samples = []  # (system ns, cpu, gap ms)
+        self.lock = threading.Lock()
+        self.procs = []
+        for cpu in sorted(os.sched_getaffinity(0)):
+            proc = subprocess.Popen(prio + [sys.executable, "-m", "bench.stall_probe", "--cpu",
+                                            str(cpu)], stdout=subprocess.PIPE, text=True,
+                                    start_new_session=True)
+            self.procs.append(proc)
+            threading.Thread(target=self._read, args=(proc, cpu), daemon=True).start()
+        self._steal = steal_ms()
+
+    def _read(self, proc, cpu):
+        for line in proc.stdout:
+            ns, gap, _wakes = line.split()
+            with self.lock:
+                self.samples.append((int(ns), cpu, float(gap)))
+
+    def minute(self) -> dict:
+        """Since the last call: the largest gap per CPU (ms) and the steal time (ms)."""
+        with self.lock:
+            taken, self.samples = self.samples, []
+        worst = {}
+        for _ns, cpu, gap in taken:
+            worst[cpu] = max(worst.get(cpu, 0.0), gap)
+        before, self._steal = self._steal, steal_ms()
+        return {"probe_max_gap_ms": [worst.get(c) for c in range(len(self.procs))],
+                "steal_ms": (self._steal - before if None not in (before, self._steal)
+                             else None)}, [(ns / NS, c, g) for ns, c, g in taken if g >= 10.0]
+
+    def stop(self):
+        for proc in self.procs:
+            proc.kill()
+        for proc in self.procs:
+            proc.wait()
+
+
+def steal_ms():
+    """The machine's steal time so far (ms, all CPUs; /proc/stat), None where unknown."""
+    try:
+        fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()
+        return int(fields[8]) * 1000.0 / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def publisher_counts(node) -> dict:
+    """Publishers per topic the run owns: one each (the driver, the controller, this bench);
+    more is another run in this domain."""
+    return {name: node.count_publishers(name) for name in
+            (T.JOINT_STATES.name, T.COMMANDS.name, T.TARGET_POSE.name)}
+
+
 def run(args, env) -> dict:
     from ddarm_idic.core.model import load_arm_model
 
@@ -310,6 +373,8 @@ def run(args, env) -> dict:
         policy = os.sched_getscheduler(0), os.sched_getparam(0)
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(BENCH_FIFO))
     meter = Meter(env)
+    probes = StallProbes(bool(args.fifo))
+    probe_gaps = []  # (system s, cpu, ms) of each second with a gap of 10 ms or more
     loaders = start_loaders(args.loaders)
     procs = {}
     minutes = None
@@ -347,6 +412,7 @@ def run(args, env) -> dict:
                 start_ns = time.time_ns()
                 minutes = Minutes(start_ns)
                 meter.take()  # the warm-up's samples
+                probes.minute()
                 rss_start = proc_rss_mb(procs["controller"].pid)
                 cpu_prev = cpu_sample(procs, loaders)
                 meter.gaps.max_gap_ns = 0
@@ -371,7 +437,11 @@ def run(args, env) -> dict:
                 "controller_rss_mb": proc_rss_mb(procs["controller"].pid),
                 "cpu_cores": {key: (cpu_now[key] - cpu_prev[key]) / 60.0 for key in cpu_now},
                 "load_average": os.getloadavg()[0],
+                "publishers": publisher_counts(meter.node),
             }
+            machine, big = probes.minute()
+            extra.update(machine)
+            probe_gaps += big
             meter.gaps.max_gap_ns = 0
             cpu_prev, distances = cpu_now, []
             print(progress_line(minutes.close_minute(extra)), flush=True)
@@ -387,12 +457,15 @@ def run(args, env) -> dict:
     finally:
         codes = {name: _stop(p) for name, p in reversed(list(procs.items()))}
         stop_loaders(loaders)
+        probes.stop()
         meter.close()
         if policy is not None:
             os.sched_setscheduler(0, policy[0], policy[1])
     logs = {name: (workdir / f"{name}.log").read_text(errors="replace") for name in procs}
-    return summarize(args, minutes, rss_start, rss_end, stale_all, silences, all_gaps,
-                     driver_states, status_events, logs, codes, aborted)
+    summary = summarize(args, minutes, rss_start, rss_end, stale_all, silences, all_gaps,
+                        driver_states, status_events, logs, codes, aborted)
+    summary["summary"]["probe_gaps_ge_10ms"] = probe_gaps
+    return summary
 
 
 def cpu_sample(procs, loaders) -> dict:
@@ -446,6 +519,10 @@ def summarize(args, minutes, rss_start, rss_end, stale_ns, silences, all_gaps, d
         "rss_growth_mb": (rss_end - rss_start) if rss_start and rss_end else None,
         "tracking_error_max_mm": [r["tracking_error_mm"]["max"] for r in rows],
         "sources_seen": sources,
+        # the controller's own "tick at ... took" lines: (tick stamp s, ms)
+        "controller_slow_ticks": [(float(t), float(ms)) for t, ms in SLOW_TICK_RE.findall(ctl)],
+        "minutes_with_foreign_publishers": [r["minute"] + 1 for r in rows if any(
+            n > 1 for n in r.get("publishers", {}).values())],
         "controller_exit": {
             "safe_commands": int(safe.group(3)) if safe else None,
             "joins": int(safe.group(2)) if safe else None,
@@ -495,8 +572,8 @@ def markdown(payload: dict) -> str:
         "",
         "| minute | ticks | missed periods | latency p50 / p99 / max (ms) | tracking error max / "
         "p99 (mm) | stale | target distance max (mm) | RSS (MB) | CPU controller / driver / "
-        "loaders (cores) | load |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "loaders (cores) | load | idle-CPU gap max per CPU (ms) | steal (ms) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in payload["minutes"]:
         lat, err, cpu = r["latency_ms"], r["tracking_error_mm"], r["cpu_cores"]
@@ -506,7 +583,24 @@ def markdown(payload: dict) -> str:
             f"{fmt(err['p99'], '.4f')} | {r['stale_events']} | "
             f"{fmt(r['target_distance_mm'], '.2f')} | {fmt(r['controller_rss_mb'], '.1f')} | "
             f"{cpu['controller']:.2f} / {cpu['driver']:.2f} / {cpu['loaders']:.2f} | "
-            f"{r['load_average']:.2f} |")
+            f"{r['load_average']:.2f} | "
+            f"{' / '.join(fmt(g, '.1f') for g in r.get('probe_max_gap_ms', [])) or '–'} | "
+            f"{fmt(r.get('steal_ms'), '.0f')} |")
+    slow = s.get("controller_slow_ticks", [])
+    gaps = s.get("probe_gaps_ge_10ms", [])
+    foreign = s.get("minutes_with_foreign_publishers", [])
+    lines += [
+        "", "The idle-CPU gap: the largest wake-up delay of a 1 ms sleeper pinned to each CPU at "
+        "FIFO 90 (bench/stall_probe.py; at the normal policy without `--fifo`): time that CPU "
+        "gave none of the run's processes.",
+        "", f"Controller's slow ticks (its own `tick ... took` lines): {len(slow)}"
+        + "".join(f"; {ms:.1f} ms at {time.strftime('%H:%M:%S', time.gmtime(t))}"
+                  for t, ms in slow[:10]),
+        f"Seconds with an idle-CPU gap of 10 ms or more: {len(gaps)}"
+        + "".join(f"; CPU {c} {g:.1f} ms at {time.strftime('%H:%M:%S', time.gmtime(t))}"
+                  for t, c, g in gaps[:10]),
+        f"Minutes with another run's publishers in this domain: {foreign or 'none'}.",
+    ]
     return "\n".join(lines) + "\n"
 
 
