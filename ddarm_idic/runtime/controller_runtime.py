@@ -20,6 +20,7 @@ from ddarm_idic.core.kinematics import end_effector_pose, force_in_task_axes
 from ddarm_idic.core.laws import LAW_DESCRIPTIONS, ImpedanceGains, TaskReference
 from ddarm_idic.core.payload import Payload, PayloadCarrier
 
+from . import gc_pauses
 from . import watchdog as W
 from .command_shaper import CommandShaper
 from .control_loop import ControlLoop
@@ -84,6 +85,8 @@ class ControllerRuntime:
         self.log = Throttle(logger, LOG_INTERVAL)
         self.staging = staging if staging is not None else GainStaging()
         self._clock, self._perf = clock, perf
+        self.gc = gc_pauses.PROCESS.install()
+        self._gc_mark = self.gc.total  # the collector's time up to the last report
         self._inverse = np.argsort(order)
         try:
             self.controller = IdicController(
@@ -196,8 +199,10 @@ class ControllerRuntime:
             self._report_band(result.out)
         took = self._perf() - arrival
         self.stats.tick(took, latency)
+        gc_s, self._gc_mark = self.gc.total - self._gc_mark, self.gc.total
         if took > SLOW_TICK:
-            self.log("slow", "warn", f"tick at {stamp * 1e-9:.6f} s took {took * 1e3:.1f} ms")
+            self.log("slow", "warn", f"tick at {stamp * 1e-9:.6f} s took {took * 1e3:.1f} ms "
+                     f"(garbage collection since the tick before: {gc_s * 1e3:.1f} ms)")
 
     def _report_band(self, out):
         """A throttled warning while sigma_min(J) is below singular_threshold, a line when it
