@@ -148,6 +148,16 @@ def _share_rest(limits, over, left):
         limits[~over] *= min(max(math.sqrt(max(left, 0.0) / rest), FLOOR), 1.0)
 
 
+def taken_back(state, dt: float):
+    """A stream state (t, p, v, a, R, omega, omega') moved by ``dt`` s (< 0: back) at constant
+    acceleration: p + v dt + a dt^2 / 2, v + a dt, and R turned by exp(omega dt + omega' dt^2 / 2)
+    (base frame, as the plans turn it), omega + omega' dt."""
+    t, p, v, a, R, w, dw = state
+    turn = np.asarray(pin.exp3(w * dt + 0.5 * dw * dt * dt), dtype=float)
+    return (t + round(dt * 1e9), p + v * dt + 0.5 * a * dt * dt, v + a * dt, a.copy(), turn @ R,
+            w + dw * dt, dw.copy())
+
+
 class TargetStream:
     """The reference of a task driven by streamed targets (module docstring).
 
@@ -324,12 +334,23 @@ class TargetStream:
 
     def reference_at(self, t_ns: int) -> TaskReference | None:
         """The reference at ``t_ns`` on the plan in force, nothing planned or changed (e.g. the
-        published error of a tick whose reference was sampled ahead); None before :meth:`reset`."""
+        published error of a tick whose reference was sampled ahead); None before :meth:`reset`.
+
+        Before the plan's start t_0 (a tick sampled at t + h that planned at t + h, asked for its
+        error at t) it is the plan's start state taken back to ``t_ns`` (:func:`taken_back`): the
+        plan starts from the state the reference had at t_0 (x_d, x_d', x_d'' continuous), so
+        within the jerk limit j that is the reference there to |j| dt^3 / 6 (10 m/s^3 over a
+        1.2 ms horizon: 3e-9 m). The plan's start itself there was off by x_d' h: 0.19 mm at
+        0.16 m/s, in every replanning tick's published error (bench_soak's tracking error)."""
         if self._state is None:
             return None
         if self._plan is None:
             return self._reference()
-        return self._reference(self._evaluate(int(t_ns))[0])
+        t_ns = int(t_ns)
+        t0 = self._plan[0]
+        if t_ns < t0:
+            return self._reference(taken_back(self._evaluate(t0)[0], (t_ns - t0) * 1e-9))
+        return self._reference(self._evaluate(t_ns)[0])
 
     # ------------------------------------------------------------------ internals
 
