@@ -286,8 +286,11 @@ class IdicControllerNode(ManagedNode):
         """``callback``, quiet when the context is shut down while it runs (an external
         shutdown): the rcl context turns invalid before rclpy's ``ok()`` says so.  A call of a
         configuration that cleanup, shutdown or error processing released (the executor had it
-        queued: its readers are gone) is dropped."""
+        queued: its readers are gone) is dropped.  Any other exception is a latched stop
+        (``callback_error``, docs/safety.md): the node goes on, the safe command from the next
+        tick; only if that fails too does the exception end the node."""
         configuration = self.scheduler
+        name = getattr(callback, "__name__", "a").lstrip("_")
 
         def run(*args):
             if not self.context.ok() or self.scheduler is not configuration:
@@ -298,9 +301,13 @@ class IdicControllerNode(ManagedNode):
                 return  # the context is shutting down: the spin loop ends by itself
             except Exception as exc:
                 text = str(exc)
-                if (self.context.ok() and "context is invalid" not in text
-                        and "destruction was requested" not in text):
-                    raise
+                if (not self.context.ok() or "context is invalid" in text
+                        or "destruction was requested" in text):
+                    return
+                try:
+                    configuration.callback_failed(name, exc)
+                except Exception:
+                    raise exc from None
         return run
 
     # ------------------------------------------------------------------ inputs

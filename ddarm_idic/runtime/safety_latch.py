@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 #: Why the controller stopped: ~/stop, the limit that was passed, or a tick that raised.
-STOP_REASONS = ("stop", "max_contact_force", "max_measured_speed", "tick_error")
+STOP_REASONS = ("stop", "max_contact_force", "max_measured_speed", "tick_error", "callback_error")
 #: The longest exception text a tick_error keeps (its first line; the log has the traceback).
 MAX_ERROR_TEXT = 300
 #: Upper ends of the limits' ranges (N, m/s): parameter ranges, not physical limits.
@@ -124,14 +124,19 @@ class SafetyLatch:
             self.trip, self._stop_requested = trip, False
         return trip
 
-    def fail(self, t_ns: int, exc: BaseException) -> Trip | None:
-        """The tick ``t_ns`` raised ``exc``: the Trip (``tick_error``, the exception's type and
-        message) that stops the controller at this tick, or None (stopped before)."""
-        self.last_tick_ns = int(t_ns)
+    def fail(self, t_ns: int, exc: BaseException, reason: str = "tick_error",
+             where: str | None = None) -> Trip | None:
+        """The tick ``t_ns`` raised ``exc`` (``reason`` ``callback_error``: a callback outside
+        the ticks did, ``t_ns`` the last tick's): the Trip (the exception's type and message)
+        that stops the controller at this tick, or None (stopped before)."""
+        if reason not in ("tick_error", "callback_error"):
+            raise ValueError(f"not a failure reason: {reason!r}")
+        if reason == "tick_error":
+            self.last_tick_ns = int(t_ns)
         if self.trip is not None:
             return None
-        detail = describe_error(exc)
-        self.trip, self._stop_requested = Trip("tick_error", int(t_ns), detail), False
+        detail = describe_error(exc) if where is None else f"{where}: {describe_error(exc)}"
+        self.trip, self._stop_requested = Trip(reason, int(t_ns), detail), False
         return self.trip
 
     def take_rejoin(self) -> bool:

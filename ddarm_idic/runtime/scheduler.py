@@ -299,16 +299,29 @@ class Scheduler:
         if self._tick_error(stamp, exc, "") is not None:
             self.port.publish_status(self.view)
 
-    def _tick_error(self, stamp, exc, when):
-        """Latch ``exc`` of the tick at ``stamp`` as a stop (the Trip; None: stopped before, the
-        safe command goes on): the inputs that drove the arm are dropped, one error line with
-        the traceback; a failure while stopped is logged throttled."""
+    def callback_failed(self, name: str, exc: BaseException):
+        """A callback other than a tick's (the watchdog, an input, a service: ``name``) raised
+        ``exc``: the ``callback_error`` stop, as a tick's (docs/safety.md, "A callback that
+        fails"): the safe command from the next tick until ~/resume, the node goes on."""
+        _reraise_shutdown(exc)
+        last = self.rt.latch.last_tick_ns
+        trip = self._tick_error(0 if last is None else last, exc, " from the next tick",
+                                "callback_error", name)
+        if trip is not None:
+            self.port.publish_status(self.view)
+
+    def _tick_error(self, stamp, exc, when, reason="tick_error", what=None):
+        """Latch ``exc`` of the tick at ``stamp`` (or of ``what``, ``reason`` callback_error) as
+        a stop (the Trip; None: stopped before, the safe command goes on): the inputs that drove
+        the arm are dropped, one error line with the traceback; a failure while stopped is
+        logged throttled."""
         _reraise_shutdown(exc)
         rt, latch = self.rt, self.rt.latch
-        trip = latch.fail(stamp, exc)
+        trip = latch.fail(stamp, exc, reason, what)
         if trip is None:
-            self.log("tick-error", "error", (
-                f"the tick at {stamp * 1e-9:.6f} s raised {describe_error(exc)} "
+            what = f"the {what} callback" if what else f"the tick at {stamp * 1e-9:.6f} s"
+            self.log(reason.replace("_", "-"), "error", (
+                f"{what} raised {describe_error(exc)} "
                 f"({latch.describe()}): the safe command ({rt.safe.kind})"))
             return None
         dropped = "the reference, targets and wrench reference are dropped"

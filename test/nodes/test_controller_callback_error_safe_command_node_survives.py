@@ -1,0 +1,89 @@
+"""A callback outside the ticks that raises inside the node (lockstep, a fake arm playing the
+simulator): a stand-in ``sitecustomize`` on the controller's PYTHONPATH (test-only: production
+code has no hook) makes ``~/target_pose``'s callback raise an AttributeError for a planted
+target. Before the guard, the exception ended the node (and a driver kept the last command).
+Now: the status says stopped by callback_error naming on_pose, one error line has the
+traceback, the next ticks' commands are the safe command (hold: g(q) - D q', computed here from
+Pinocchio), the process lives on; ~/resume computes commands again; the controller still stops
+cleanly (exit 0)."""
+
+import os
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from test_controller_tick_error_safe_command_node_survives import DAMPING, GRAVITY, call, hold
+
+from test_controller_harness import DQ0, PERIOD_NS, Q0, RELIABLE, FakeArm
+
+PLANTED_X = 0.123  # the target whose callback raises
+BUG = "planted: 'NoneType' object has no attribute 'frame_id'"
+STAND_IN = f"""# test stand-in (test_controller_callback_error_safe_command_node_survives.py)
+from ddarm_idic.ros import target_inputs
+
+_on_pose = target_inputs.TargetInputs.on_pose
+
+
+def on_pose(self, msg):
+    if msg.pose.position.x == {PLANTED_X!r}:
+        raise AttributeError({BUG!r})
+    return _on_pose(self, msg)
+
+
+target_inputs.TargetInputs.on_pose = on_pose
+"""
+
+
+def test_a_callback_that_raises_stops_with_the_safe_command_and_the_node_lives_on(
+        nodes, ros_env, tmp_path):
+    planted = tmp_path / "stand_in"
+    planted.mkdir()
+    (planted / "sitecustomize.py").write_text(STAND_IN)
+    nodes.env = dict(ros_env, PYTHONPATH=os.pathsep.join(
+        [str(planted)] + [p for p in ros_env.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    ctl = nodes.start("idic_controller", "-p", "use_force_feedback:=false", "-p",
+                      f"gravity:={GRAVITY}", "-p", "safe_command:=hold", "-p",
+                      f"hold_damping:={DAMPING.tolist()}")
+    arm = FakeArm(ros_env)
+    pose_pub = arm.node.create_publisher(PoseStamped, "/idic_controller/target_pose", RELIABLE)
+
+    def target(x, y):
+        msg = PoseStamped()
+        msg.header.frame_id = "base_link"
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.w = 1.0
+        assert arm.spin_until(lambda: pose_pub.get_subscription_count() > 0, 10.0)
+        pose_pub.publish(msg)
+        arm.spin_for(0.5)  # taken by the controller before the next tick state
+
+    try:
+        arm.wait_for_controller()
+        state = [(Q0 + 0.01 * k, DQ0 * (1.0 - 0.1 * k)) for k in range(8)]
+        for k in range(2):
+            arm.tick(k * PERIOD_NS, *state[k])
+        target(0.3, 0.1)
+        arm.tick(2 * PERIOD_NS, *state[2])  # the stream drives from this tick
+        assert arm.wait_for_status(lambda s: s.get("source") == "target_pose")
+        target(PLANTED_X, 0.1)  # its callback raises
+        assert arm.wait_for_status(lambda s: s.get("envelope") == "stopped")
+        status = arm.status()
+        assert status["stopped_by"] == "callback_error", status
+        assert status["stopped_at_ns"] == str(2 * PERIOD_NS), status  # the last tick
+        assert ctl.poll() is None, nodes.log_text(ctl)
+        for k in (3, 4):  # the safe command from the next tick, latched
+            cmd = arm.tick(k * PERIOD_NS, *state[k])
+            np.testing.assert_allclose(cmd, hold(*state[k]), rtol=0, atol=1e-9)
+        log = nodes.log_text(ctl)
+        assert log.count("Traceback") == 1, log
+        assert f"stopped by callback_error at 0.008000 s: on_pose: AttributeError: {BUG}" in log
+        assert "the safe command (hold) from the next tick until ~/resume" in log, log
+
+        answer = call(arm, "resume")
+        assert answer.success and "was: stopped by callback_error" in answer.message, answer
+        assert arm.wait_for_status(lambda s: s.get("envelope") == "running")
+        for k in (5, 6):  # computed again, from where the arm is
+            cmd = arm.tick(k * PERIOD_NS, *state[k])
+            assert np.abs(np.array(cmd) - hold(*state[k])).max() > 0.5, cmd
+        assert ctl.poll() is None
+    finally:
+        arm.close()
+    assert nodes.stop(ctl) == 0, nodes.log_text(ctl)
