@@ -349,11 +349,24 @@ def steal_ms():
         return None
 
 
-def publisher_counts(node) -> dict:
-    """Publishers per topic the run owns: one each (the driver, the controller, this bench);
-    more is another run in this domain."""
-    return {name: node.count_publishers(name) for name in
-            (T.JOINT_STATES.name, T.COMMANDS.name, T.TARGET_POSE.name)}
+#: what the run itself has on its topics: (publishers, subscribers) by topic
+OWN_GRAPH = {T.JOINT_STATES.name: (1, 2),  # the driver; the controller and this bench
+             T.COMMANDS.name: (1, 1),  # the controller; the driver
+             T.COMMAND.name: (1, 1),  # the controller; this bench
+             T.TARGET_POSE.name: (1, 1)}  # this bench; the controller
+
+
+def graph_counts(node) -> dict:
+    """Publishers and subscribers per topic of the run (:data:`OWN_GRAPH`): more than the run's
+    own is another run in this domain (a test's recorder that joined it, say)."""
+    return {name: [node.count_publishers(name), node.count_subscribers(name)]
+            for name in OWN_GRAPH}
+
+
+def foreign(counts: dict) -> bool:
+    """Whether ``counts`` (:func:`graph_counts`) has an endpoint the run does not own."""
+    return any(p > OWN_GRAPH[name][0] or s > OWN_GRAPH[name][1]
+               for name, (p, s) in counts.items())
 
 
 def run(args, env) -> dict:
@@ -437,7 +450,7 @@ def run(args, env) -> dict:
                 "controller_rss_mb": proc_rss_mb(procs["controller"].pid),
                 "cpu_cores": {key: (cpu_now[key] - cpu_prev[key]) / 60.0 for key in cpu_now},
                 "load_average": os.getloadavg()[0],
-                "publishers": publisher_counts(meter.node),
+                "graph": graph_counts(meter.node),
             }
             machine, big = probes.minute()
             extra.update(machine)
@@ -521,8 +534,8 @@ def summarize(args, minutes, rss_start, rss_end, stale_ns, silences, all_gaps, d
         "sources_seen": sources,
         # the controller's own "tick at ... took" lines: (tick stamp s, ms)
         "controller_slow_ticks": [(float(t), float(ms)) for t, ms in SLOW_TICK_RE.findall(ctl)],
-        "minutes_with_foreign_publishers": [r["minute"] + 1 for r in rows if any(
-            n > 1 for n in r.get("publishers", {}).values())],
+        "minutes_with_foreign_endpoints": [r["minute"] + 1 for r in rows
+                                           if foreign(r.get("graph", {}))],
         "controller_exit": {
             "safe_commands": int(safe.group(3)) if safe else None,
             "joins": int(safe.group(2)) if safe else None,
@@ -588,7 +601,7 @@ def markdown(payload: dict) -> str:
             f"{fmt(r.get('steal_ms'), '.0f')} |")
     slow = s.get("controller_slow_ticks", [])
     gaps = s.get("probe_gaps_ge_10ms", [])
-    foreign = s.get("minutes_with_foreign_publishers", [])
+    others = s.get("minutes_with_foreign_endpoints", [])
     lines += [
         "", "The idle-CPU gap: the largest wake-up delay of a 1 ms sleeper pinned to each CPU at "
         "FIFO 90 (bench/stall_probe.py; at the normal policy without `--fifo`): time that CPU "
@@ -599,7 +612,8 @@ def markdown(payload: dict) -> str:
         f"Seconds with an idle-CPU gap of 10 ms or more: {len(gaps)}"
         + "".join(f"; CPU {c} {g:.1f} ms at {time.strftime('%H:%M:%S', time.gmtime(t))}"
                   for t, c, g in gaps[:10]),
-        f"Minutes with another run's publishers in this domain: {foreign or 'none'}.",
+        f"Minutes with another run's publishers or subscribers in this domain: "
+        f"{others or 'none'}.",
     ]
     return "\n".join(lines) + "\n"
 
