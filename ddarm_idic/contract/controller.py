@@ -165,6 +165,11 @@ def controller_parameters(arm, joints, urdf_limits, base_frame_check=None) -> li
           "sim time | realtime (real arms): a tick on the first state at or after each control "
           "period, latency compensated | timer: a control_rate timer on the node clock (slower "
           "drivers)", one_of(MODES), True, constraints=" | ".join(MODES)),
+        S("lock_memory", True, "realtime and timer: lock the process's pages into RAM after "
+          "configure (mlockall, MCL_ONFAULT: nothing reserved is faulted in), as "
+          "controller_manager does: a page the kernel reclaims stalls the tick that touches it "
+          "again; needs ulimit -l (memlock) or CAP_IPC_LOCK, else a warning says what to raise "
+          "(docs/real_arm.md). Lockstep: ignored", read_only=True),
         S("wait_for_reference", False, "lockstep: no tick before a valid /idic/reference has "
           "arrived (the simulator waits at its tick state meanwhile; the newest state is "
           "computed when the reference arrives, a warning every second after 2 s of wall time), "

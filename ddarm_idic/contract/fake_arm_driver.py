@@ -30,6 +30,9 @@ FAKE_ARM_PARAMETERS = (
       "as by a real arm's brakes or its own position hold) until the first valid command, then "
       "moves under the commands; false: zero torque from the first cycle (a Panda falls under "
       "gravity while the controller starts)", read_only=True),
+    S("lock_memory", True, "lock the process's pages into RAM before the loop (mlockall, on "
+      "fault), as ros2_control's controller_manager does; a warning when the memory-lock limit "
+      "does not allow it", read_only=True),
     S("extra_joints", ["gripper_finger_joint"], "joints published at 0 besides the arm's (a "
       "gripper)", read_only=True, type="string_array"),
     S("wall_enabled", True, "whether the wall exists", read_only=True),

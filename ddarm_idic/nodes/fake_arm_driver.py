@@ -52,6 +52,7 @@ from ddarm_idic.core.contact import Wall
 from ddarm_idic.core.kinematics import frame_rotation
 from ddarm_idic.core.model import default_urdf_path
 from ddarm_idic.core.simulation import ArmSimulator
+from ddarm_idic.runtime.memory_lock import describe_locked, lock_memory
 from ddarm_idic.runtime.sim_setup import start_configuration
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros import qos as Q
@@ -92,6 +93,7 @@ class FakeArmDriver(Node):
         self.sim = ArmSimulator(arm, wall, start, dt=self.dt)
         self.sim.set_torque(np.zeros(arm.n))
         self.held = bool(v["hold_until_first_command"])  # at the start pose until a command
+        self.lock_memory = bool(v["lock_memory"])
 
         qos = T.SYSTEM_DEFAULT_QOS  # ros2_control's
         self.state_pub = Q.publisher(self, T.JOINT_STATES, qos)
@@ -206,6 +208,12 @@ def main(args=None) -> int:
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         gc.freeze()  # keep the collector's full passes over the set-up objects out of the loop
+        if node.lock_memory:
+            why = lock_memory()
+            if why is None:
+                node.get_logger().info(f"memory locked (mlockall): {describe_locked()}")
+            else:
+                node.get_logger().warn(f"lock_memory: {why}; running unlocked")
         node.run(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

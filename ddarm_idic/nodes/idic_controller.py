@@ -41,6 +41,7 @@ from ddarm_idic.ros import controller_process, parameters as P
 from ddarm_idic.ros.qos import COMMAND_WRITER_QOS, RECORD_QOS
 from ddarm_idic.ros.rclpy_internal import TakeOnlySubscription
 from ddarm_idic.ros.safety_services import attach_safety
+from ddarm_idic.runtime.memory_lock import describe_locked, lock_memory
 from ddarm_idic.ros.target_inputs import TARGET_QOS, TargetInputs
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
 from ddarm_idic.runtime.gain_staging import GainStaging
@@ -69,6 +70,7 @@ class IdicControllerNode(ManagedNode):
     def __init__(self, stop_requested=lambda: False, freeze_gc=False, **kwargs):
         super().__init__(NODE_NAME, **kwargs)  # ManagedNode: transitions, owned entities
         self._freeze_gc = freeze_gc  # the process's node (main): gc.freeze() after a configure
+        self._lock_memory = self._memory_locked = False  # lock_memory (settle_process)
         P.declare_use_sim_time(self, True)  # the simulator's clock unless told otherwise
         self.autostart = self._declare(AUTOSTART)
         self._model_declaration_error = None  # the model parameters could not all be declared
@@ -210,10 +212,28 @@ class IdicControllerNode(ManagedNode):
                if self.scheduler.reference_wait
                else "holding the end-effector until a reference arrives")
         )
+        self._lock_memory = v["lock_memory"] and self.mode != "lockstep"
         if not self.quiet:
             self._publish_lifecycle("inactive")
             if self._freeze_gc:
-                gc.freeze()  # as main() does after an autostart (ros/controller_process.py)
+                self.settle_process()  # as main() does after an autostart
+
+    def settle_process(self):
+        """After a configure, for the ticks to come: everything allocated so far out of the
+        garbage collector's view (gc.freeze: its full passes over them were pauses of tens of
+        ms between ticks) and, with ``lock_memory`` in the real-time modes, the process's pages
+        locked into RAM (runtime/memory_lock.py), said once in the log."""
+        gc.freeze()
+        if self.runtime is not None:
+            self.runtime.gc.take_recent()  # the pauses of the set-up are not the run's
+        if self._lock_memory and not self._memory_locked:
+            why = lock_memory()
+            if why is None:
+                self._memory_locked = True
+                self.get_logger().info(f"memory locked (mlockall): {describe_locked()}")
+            else:
+                self.get_logger().warn(f"lock_memory: {why}; running unlocked")
+                self._lock_memory = False  # said once
 
     def _make_interfaces(self, reliability):
         if reliability == "auto":

@@ -20,6 +20,7 @@ from rclpy.task import Future
 
 from ddarm_idic.ros import parameters as P
 from ddarm_idic.ros.executors import make_executor
+from ddarm_idic.runtime import gc_pauses
 
 SUCCESS = TransitionCallbackReturn.SUCCESS
 
@@ -45,9 +46,7 @@ def run(make_node, name, args=None):
                 return code
         executor = make_executor()
         executor.add_node(node)
-        # everything allocated so far (models, messages, compiled kernels) leaves the garbage
-        # collector's view: its full passes over them were pauses of tens of ms between ticks
-        gc.freeze()
+        node.settle_process()  # gc.freeze() and lock_memory
         # Not spin(): EventsExecutor.spin() of the 7.1.6 wheels busy-waits (~75 % of a core when
         # idle) and ignores SIGINT.  Not spin_once() in a loop either: one Python round trip per
         # message.  spin_until_future_complete on a future that never completes, with a timeout,
@@ -65,7 +64,8 @@ def run(make_node, name, args=None):
     finally:
         if node is not None:
             if node.stats is not None:
-                print(f"[{name}] {node.stats.summary()}", file=sys.stderr, flush=True)
+                print(f"[{name}] {node.stats.summary()}; {gc_pauses.PROCESS.summary()}",
+                      file=sys.stderr, flush=True)
             node.destroy_node()
         rclpy.try_shutdown()
         # the frozen objects back to the collector, collected now: a frozen one is never freed,

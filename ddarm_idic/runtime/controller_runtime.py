@@ -204,6 +204,14 @@ class ControllerRuntime:
             self.log("slow", "warn", f"tick at {stamp * 1e-9:.6f} s took {took * 1e3:.1f} ms "
                      f"(garbage collection since the tick before: {gc_s * 1e3:.1f} ms)")
 
+    def check_pauses(self):
+        """A garbage collection longer than SLOW_TICK since the last call (the watchdog's): a
+        warning, inside a tick or not (a pause between ticks delays the next one just as well)."""
+        took, generation = self.gc.take_recent()
+        if took > SLOW_TICK:
+            self.log("gc-pause", "warn", f"a garbage collection (generation {generation}) "
+                     f"paused the controller {took * 1e3:.1f} ms")
+
     def _report_band(self, out):
         """A throttled warning while sigma_min(J) is below singular_threshold, a line when it
         is out again."""

@@ -20,6 +20,8 @@ class GcPauses:
         self._start = None
         self.total = 0.0
         self.count = 0
+        self.longest = 0.0  # the longest collection (s)
+        self.recent = (0.0, None)  # the longest since take_recent(): (s, generation)
 
     def install(self):
         """Starts measuring (once: a second call changes nothing)."""
@@ -35,9 +37,23 @@ class GcPauses:
         if phase == "start":
             self._start = self._perf()
         elif self._start is not None:  # "stop"
-            self.total += self._perf() - self._start
+            took = self._perf() - self._start
+            self.total += took
             self.count += 1
             self._start = None
+            if took > self.longest:
+                self.longest = took
+            if took > self.recent[0]:
+                self.recent = (took, info.get("generation"))
+
+    def take_recent(self):
+        """(s, generation) of the longest collection since the last call, and forget it."""
+        recent, self.recent = self.recent, (0.0, None)
+        return recent
+
+    def summary(self) -> str:
+        return (f"garbage collection {self.count} passes, {self.total * 1e3:.1f} ms in all, "
+                f"longest {self.longest * 1e3:.1f} ms")
 
 
 #: this process's collector, measured from the first controller runtime on

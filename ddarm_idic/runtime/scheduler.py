@@ -373,6 +373,7 @@ class Scheduler:
                 f"{publishers} publisher(s) on {self.port.wrench_topic}"
                 + (": lockstep ticks wait for the wrench with their stamp" if waits else ""))
             self._set_status(wrench_publishers=publishers)
+        self.rt.check_pauses()
         wall = self._wall()
         self._report_waits(wall)
         last = self.rt.last_state_wall
