@@ -43,6 +43,8 @@ SAFE_RE = re.compile(r"\((\d+) waited for their wrench, (\d+) joins, (\d+) safe 
 LATENCY_RE = re.compile(r"state stamp to command published ([\d.]+) ms median, "
                         r"([\d.]+) ms p99, ([\d.]+) ms max")
 SLOW_TICK_RE = re.compile(r"tick at ([\d.]+) s took ([\d.]+) ms")
+GC_PAUSE_RE = re.compile(r"\[WARN\] \[(\d+\.\d+)\] \[idic_controller\]: a garbage collection "
+                         r"\(generation (\d+)\) paused the controller ([\d.]+) ms")
 SUMMARY_RE = re.compile(r"summary cycles=(\d+) late_cycles=(\d+) max_late_s=([\d.]+) "
                         r"commands=(\d+) rejected_commands=(\d+) peak_contact_force_N=(\S+)")
 
@@ -534,6 +536,9 @@ def summarize(args, minutes, rss_start, rss_end, stale_ns, silences, all_gaps, d
         "sources_seen": sources,
         # the controller's own "tick at ... took" lines: (tick stamp s, ms)
         "controller_slow_ticks": [(float(t), float(ms)) for t, ms in SLOW_TICK_RE.findall(ctl)],
+        # its watchdog's warnings of a collection over 50 ms: (log time s, generation, ms)
+        "controller_gc_pauses": [(float(t), int(g), float(ms))
+                                 for t, g, ms in GC_PAUSE_RE.findall(ctl)],
         "minutes_with_foreign_endpoints": [r["minute"] + 1 for r in rows
                                            if foreign(r.get("graph", {}))],
         "controller_exit": {
@@ -600,6 +605,7 @@ def markdown(payload: dict) -> str:
             f"{' / '.join(fmt(g, '.1f') for g in r.get('probe_max_gap_ms', [])) or '–'} | "
             f"{fmt(r.get('steal_ms'), '.0f')} |")
     slow = s.get("controller_slow_ticks", [])
+    pauses = s.get("controller_gc_pauses", [])
     gaps = s.get("probe_gaps_ge_10ms", [])
     others = s.get("minutes_with_foreign_endpoints", [])
     lines += [
@@ -609,6 +615,9 @@ def markdown(payload: dict) -> str:
         "", f"Controller's slow ticks (its own `tick ... took` lines): {len(slow)}"
         + "".join(f"; {ms:.1f} ms at {time.strftime('%H:%M:%S', time.gmtime(t))}"
                   for t, ms in slow[:10]),
+        f"Controller's garbage collections over 50 ms: {len(pauses)}"
+        + "".join(f"; {ms:.1f} ms (generation {g}) at {time.strftime('%H:%M:%S', time.gmtime(t))}"
+                  for t, g, ms in pauses[:10]),
         f"Seconds with an idle-CPU gap of 10 ms or more: {len(gaps)}"
         + "".join(f"; CPU {c} {g:.1f} ms at {time.strftime('%H:%M:%S', time.gmtime(t))}"
                   for t, c, g in gaps[:10]),
