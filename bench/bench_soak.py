@@ -253,6 +253,7 @@ class Minutes:
         latency = (received[cmd_in] - ticks) / 1e6
         latency_written = (written[cmd_in] - ticks) / 1e6
         row = F.minute_row(k, ticks, latency, err[err_in], PERIOD_NS, self._last_tick)
+        row["worst_ticks"] = F.worst_ticks(err_stamp[err_in], err[err_in], ticks, latency)
         lw = F.percentiles(latency_written)
         row["latency_written_ms"] = {key: lw[key] for key in ("p50", "p99", "max")}
         row.update(extra)

@@ -143,6 +143,33 @@ def minute_row(minute: int, ticks_ns, latency_ms, error_m, period_ns: int, previ
     }
 
 
+def worst_ticks(err_stamp_ns, error_m, tick_ns, latency_ms, n: int = 5,
+                before_ns: int = 20_000_000) -> list:
+    """The ``n`` largest tracking errors of a minute, each with what the ticks before it did:
+    [{stamp_ns, error_mm, latency_ms (of that tick, None if not received), latency_before_ms
+    (the largest within ``before_ns`` before it), gap_before_ms (the longest step between ticks
+    there)}], largest first. Whether an error follows a late command or a gap, or neither."""
+    err_stamp = np.asarray(err_stamp_ns, dtype=np.int64)
+    error = np.asarray(error_m, dtype=float)
+    ticks = np.asarray(tick_ns, dtype=np.int64)
+    latency = np.asarray(latency_ms, dtype=float)
+    order = np.argsort(ticks, kind="stable")
+    ticks, latency = ticks[order], latency[order]
+    out = []
+    for i in np.argsort(-error, kind="stable")[:n]:
+        t = int(err_stamp[i])
+        lo, hi = np.searchsorted(ticks, t - before_ns), np.searchsorted(ticks, t, side="right")
+        window = ticks[lo:hi]
+        own = np.flatnonzero(ticks == t)
+        out.append({
+            "stamp_ns": t, "error_mm": float(error[i]) * 1e3,
+            "latency_ms": float(latency[own[0]]) if own.size else None,
+            "latency_before_ms": float(latency[lo:hi].max()) if hi > lo else None,
+            "gap_before_ms": float(np.diff(window).max()) / 1e6 if window.size > 1 else None,
+        })
+    return out
+
+
 def verdict(summary: dict, acceptance: dict = ACCEPTANCE) -> dict:
     """Each acceptance check as {value, limit, pass}, and ``pass`` when all hold.
 
