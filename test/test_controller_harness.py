@@ -11,6 +11,7 @@ computes the torque it expects independently of the node.
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -242,3 +243,32 @@ class FakeArm:
         assert self.parameters.wait_for_services(timeout_sec=10.0), "no parameter services"
         response = self._wait(self.parameters.get_parameters(list(names)))
         return [parameter_value_to_python(value) for value in response.values]
+
+
+def plant_stand_in(nodes, env, tmp_path, source: str):
+    """Test-only: a ``sitecustomize`` with ``source`` first on the PYTHONPATH of the processes
+    ``nodes`` starts from now (a planted bug; production code has no hook)."""
+    planted = tmp_path / "stand_in"
+    planted.mkdir()
+    (planted / "sitecustomize.py").write_text(source)
+    nodes.env = dict(env, PYTHONPATH=os.pathsep.join(
+        [str(planted)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]))
+
+
+def pose_sender(arm):
+    """target(x, y): a ~/target_pose to the controller from ``arm``'s node, taken before the
+    next tick state (the callback has 0.5 s)."""
+    from geometry_msgs.msg import PoseStamped
+
+    pose_pub = arm.node.create_publisher(PoseStamped, "/idic_controller/target_pose", RELIABLE)
+
+    def target(x, y):
+        msg = PoseStamped()
+        msg.header.frame_id = "base_link"
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.w = 1.0
+        assert arm.spin_until(lambda: pose_pub.get_subscription_count() > 0, 10.0)
+        pose_pub.publish(msg)
+        arm.spin_for(0.5)
+
+    return target

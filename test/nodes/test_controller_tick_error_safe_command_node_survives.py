@@ -7,14 +7,11 @@ exception, one error line has the traceback, the next tick is still the safe com
 and the process lives on; ~/resume computes commands again; the same error with a new target
 latches again; the controller still stops cleanly (exit 0)."""
 
-import os
-
 import numpy as np
 import pinocchio as pin
-from geometry_msgs.msg import PoseStamped
 from std_srvs.srv import Trigger
 
-from test_controller_harness import DQ0, PERIOD_NS, Q0, RELIABLE, FakeArm
+from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, plant_stand_in, pose_sender
 from ddarm_idic.core.model import load_arm_model
 
 GRAVITY = [0.0, -9.81, 0.0]  # in the arm's plane: the hold is not just damping
@@ -51,25 +48,12 @@ def call(arm, name):
 
 
 def test_a_tick_that_raises_gets_the_safe_command_and_the_node_lives_on(nodes, ros_env, tmp_path):
-    planted = tmp_path / "stand_in"
-    planted.mkdir()
-    (planted / "sitecustomize.py").write_text(STAND_IN)
-    nodes.env = dict(ros_env, PYTHONPATH=os.pathsep.join(
-        [str(planted)] + [p for p in ros_env.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    plant_stand_in(nodes, ros_env, tmp_path, STAND_IN)
     ctl = nodes.start("idic_controller", "-p", "use_force_feedback:=false", "-p",
                       f"gravity:={GRAVITY}", "-p", "safe_command:=hold", "-p",
                       f"hold_damping:={DAMPING.tolist()}")
     arm = FakeArm(ros_env)
-    pose_pub = arm.node.create_publisher(PoseStamped, "/idic_controller/target_pose", RELIABLE)
-
-    def target(x, y):
-        msg = PoseStamped()
-        msg.header.frame_id = "base_link"
-        msg.pose.position.x, msg.pose.position.y = x, y
-        msg.pose.orientation.w = 1.0
-        assert arm.spin_until(lambda: pose_pub.get_subscription_count() > 0, 10.0)
-        pose_pub.publish(msg)
-        arm.spin_for(0.5)  # taken by the controller before the next tick state
+    target = pose_sender(arm)
 
     try:
         arm.wait_for_controller()
