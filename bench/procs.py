@@ -9,7 +9,7 @@ import threading
 import time
 from pathlib import Path
 
-from bench.domains import DOMAIN_IDS, DOMAIN_LOCK_DIR, acquire_domain_id, try_lock
+from ddarm_idic.ros.domain_locks import DOMAIN_IDS, DOMAIN_LOCK_DIR, acquire_domain_id, try_lock
 from ddarm_idic.cli.bringup import parse_summary as parse_summary_line
 from ddarm_idic.ros.discovery_profile import PROFILE_VARIABLE, discovery_profile
 
@@ -33,9 +33,10 @@ def _hold(domain: int) -> bool:
 def bench_env(domain_offset: int = 0) -> dict:
     """Environment with a ROS_DOMAIN_ID of its own (benchmarks never see test runs).
 
-    The id is locked for this process's lifetime as the tests lock theirs (bench/domains.py),
-    so a test suite beside a benchmark never joins its domain. ``BENCH_ROS_DOMAIN_ID`` fixes it
-    (on a machine shared with other ROS 2 runs); a fixed id another run holds is an error."""
+    The id is locked for this process's lifetime as the tests lock theirs
+    (ddarm_idic/ros/domain_locks.py), so a test suite beside a benchmark never joins its domain.
+    ``BENCH_ROS_DOMAIN_ID`` fixes it (on a machine shared with other ROS 2 runs); a fixed id
+    another run holds is an error."""
     env = dict(os.environ)
     fixed = os.environ.get("BENCH_ROS_DOMAIN_ID")
     if fixed:

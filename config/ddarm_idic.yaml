@@ -55,6 +55,7 @@ idic_controller:
     joints: [joint1, joint2, joint3]
     base_frame: base_link
     mode: lockstep                 # lockstep (sim) | realtime (real arms) | timer (slow drivers)
+    lock_memory: true              # realtime, timer: mlockall after configure (lockstep: ignored)
     wait_for_reference: false      # read-only, lockstep: no tick before /idic/reference (bringup: true)
     control_rate: 250.0            # Hz
     alpha: 0.8                     # eq. 30, 0 < alpha <= 1

@@ -19,6 +19,7 @@ idic_controller:
     joints: [joint1, joint2, joint3]   # order of the effort controller's joints
     base_frame: base_link
     mode: realtime                 # the real-arm mode: tick on the state crossing each period
+    lock_memory: true              # pages locked in RAM (mlockall; needs ulimit -l: docs/real_arm.md)
     control_rate: 250.0
     alpha: 0.8
     Bd: [60.0, 0.0, 0.0, 60.0]
@@ -70,6 +71,7 @@ fake_arm_driver:
     gravity: [0.0, 0.0, -9.81]
     joints: [joint1, joint2, joint3]
     rate: 1000.0                   # Hz, the hardware loop
+    lock_memory: true              # as controller_manager's
     integration_rate: 5000.0       # Hz of its physics
     initial_ee_position: [0.2, 0.0]
     initial_ee_orientation: []     # x, y, z, w of the hand for a pose task; empty: position task

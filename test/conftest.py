@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.domains import DOMAIN_IDS, MAKE_DEMO_DOMAIN_ID, acquire_domain_id  # noqa: F401
+from ddarm_idic.ros.domain_locks import DOMAIN_IDS, MAKE_DEMO_DOMAIN_ID, acquire_domain_id  # noqa: F401
 from ddarm_idic.contract.recorder import DEFAULT_TOPICS
 
 #: the recorder's start line with its default topic list (config/ddarm_idic.yaml has the same)
@@ -27,7 +27,7 @@ CONFIG = REPO / "config" / "ddarm_idic.yaml"
 BIN = Path(sys.executable).parent
 
 # Each test's ROS_DOMAIN_ID: an exclusive lock on it for the test's whole duration, shared with
-# every pytest process and benchmark on this machine (bench/domains.py).
+# every pytest process and benchmark on this machine (ddarm_idic/ros/domain_locks.py).
 
 
 @pytest.fixture

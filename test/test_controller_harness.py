@@ -272,3 +272,27 @@ def pose_sender(arm):
         arm.spin_for(0.5)
 
     return target
+
+
+#: the planted-bug node tests' arm: gravity in its plane (the hold is not just damping)
+GRAVITY = [0.0, -9.81, 0.0]
+DAMPING = np.array([10.0, 5.0, 1.0])
+
+
+def hold_command(q, dq):
+    """The hold safe command of that arm written out: g(q) - D q' from Pinocchio."""
+    import pinocchio as pin
+
+    arm = load_arm_model(None, "ee_link", ["x", "y"], GRAVITY)
+    return pin.computeGeneralizedGravity(arm.model, arm.model.createData(), q) - DAMPING * dq
+
+
+def call_trigger(arm, name):
+    """The controller's std_srvs/Trigger service ``name`` (stop, resume) called from ``arm``."""
+    from std_srvs.srv import Trigger
+
+    client = arm.node.create_client(Trigger, f"/idic_controller/{name}")
+    assert client.wait_for_service(timeout_sec=10.0), name
+    future = client.call_async(Trigger.Request())
+    assert arm.spin_until(future.done, 10.0), name
+    return future.result()

@@ -28,8 +28,11 @@ def test_ctrl_c_during_the_imports_exits_130_quietly(name, ros_env, tmp_path):
     (tmp_path / f"{module}.py").write_text(STAND_IN)
     env = dict(ros_env, PYTHONPATH=os.pathsep.join(
         [str(tmp_path)] + [p for p in ros_env.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    # SIGINT as a terminal leaves it (a suite started in the background by a non-interactive
+    # shell inherits it ignored: Python then installs no handler and Ctrl-C does nothing)
     proc = subprocess.Popen([executable(name)], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         first = proc.stderr.readline()  # blocks until the stand-in is being imported
         assert first.strip() == MARKER, first + proc.stderr.read()

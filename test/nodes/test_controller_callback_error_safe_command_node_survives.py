@@ -8,9 +8,9 @@ Pinocchio), the process lives on; ~/resume computes commands again; the controll
 cleanly (exit 0)."""
 
 import numpy as np
-from test_controller_tick_error_safe_command_node_survives import DAMPING, GRAVITY, call, hold
 
-from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, plant_stand_in, pose_sender
+from test_controller_harness import (DAMPING, DQ0, GRAVITY, PERIOD_NS, Q0, FakeArm, call_trigger,
+                                     hold_command, plant_stand_in, pose_sender)
 
 PLANTED_X = 0.123  # the target whose callback raises
 BUG = "planted: 'NoneType' object has no attribute 'frame_id'"
@@ -55,18 +55,18 @@ def test_a_callback_that_raises_stops_with_the_safe_command_and_the_node_lives_o
         assert ctl.poll() is None, nodes.log_text(ctl)
         for k in (3, 4):  # the safe command from the next tick, latched
             cmd = arm.tick(k * PERIOD_NS, *state[k])
-            np.testing.assert_allclose(cmd, hold(*state[k]), rtol=0, atol=1e-9)
+            np.testing.assert_allclose(cmd, hold_command(*state[k]), rtol=0, atol=1e-9)
         log = nodes.log_text(ctl)
         assert log.count("Traceback") == 1, log
         assert f"stopped by callback_error at 0.008000 s: on_pose: AttributeError: {BUG}" in log
         assert "the safe command (hold) from the next tick until ~/resume" in log, log
 
-        answer = call(arm, "resume")
+        answer = call_trigger(arm, "resume")
         assert answer.success and "was: stopped by callback_error" in answer.message, answer
         assert arm.wait_for_status(lambda s: s.get("envelope") == "running")
         for k in (5, 6):  # computed again, from where the arm is
             cmd = arm.tick(k * PERIOD_NS, *state[k])
-            assert np.abs(np.array(cmd) - hold(*state[k])).max() > 0.5, cmd
+            assert np.abs(np.array(cmd) - hold_command(*state[k])).max() > 0.5, cmd
         assert ctl.poll() is None
     finally:
         arm.close()

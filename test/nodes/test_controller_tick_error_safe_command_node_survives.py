@@ -8,14 +8,10 @@ and the process lives on; ~/resume computes commands again; the same error with 
 latches again; the controller still stops cleanly (exit 0)."""
 
 import numpy as np
-import pinocchio as pin
-from std_srvs.srv import Trigger
 
-from test_controller_harness import DQ0, PERIOD_NS, Q0, FakeArm, plant_stand_in, pose_sender
-from ddarm_idic.core.model import load_arm_model
+from test_controller_harness import (DAMPING, DQ0, GRAVITY, PERIOD_NS, Q0, FakeArm, call_trigger,
+                                     hold_command, plant_stand_in, pose_sender)
 
-GRAVITY = [0.0, -9.81, 0.0]  # in the arm's plane: the hold is not just damping
-DAMPING = np.array([10.0, 5.0, 1.0])
 FIRST, SECOND = 3 * PERIOD_NS, 8 * PERIOD_NS  # the planted stamps
 BUG = "planted: 'float' object has no attribute 'is_integer'"
 STAND_IN = f"""# test stand-in (test_controller_tick_error_safe_command_node_survives.py)
@@ -32,19 +28,6 @@ def sample(self, t_ns, *args, **kwargs):
 
 target_stream.TargetStream.sample = sample
 """
-
-
-def hold(q, dq):
-    arm = load_arm_model(None, "ee_link", ["x", "y"], GRAVITY)
-    return pin.computeGeneralizedGravity(arm.model, arm.model.createData(), q) - DAMPING * dq
-
-
-def call(arm, name):
-    client = arm.node.create_client(Trigger, f"/idic_controller/{name}")
-    assert client.wait_for_service(timeout_sec=10.0), name
-    future = client.call_async(Trigger.Request())
-    assert arm.spin_until(future.done, 10.0), name
-    return future.result()
 
 
 def test_a_tick_that_raises_gets_the_safe_command_and_the_node_lives_on(nodes, ros_env, tmp_path):
@@ -64,29 +47,29 @@ def test_a_tick_that_raises_gets_the_safe_command_and_the_node_lives_on(nodes, r
         arm.tick(2 * PERIOD_NS, *state[2])  # the stream drives from this tick
         assert arm.wait_for_status(lambda s: s.get("source") == "target_pose")
         cmd = arm.tick(FIRST, *state[3])  # it raises
-        np.testing.assert_allclose(cmd, hold(*state[3]), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(cmd, hold_command(*state[3]), rtol=0, atol=1e-9)
         assert arm.wait_for_status(lambda s: s.get("envelope") == "stopped")
         status = arm.status()
         assert status["stopped_by"] == "tick_error", status
         assert status["stopped_at_ns"] == str(FIRST) and status["source"] == "reference", status
         cmd = arm.tick(4 * PERIOD_NS, *state[4])  # latched
-        np.testing.assert_allclose(cmd, hold(*state[4]), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(cmd, hold_command(*state[4]), rtol=0, atol=1e-9)
         assert ctl.poll() is None, nodes.log_text(ctl)
         log = nodes.log_text(ctl)
         assert log.count("Traceback") == 1, log
         assert "stopped by tick_error at 0.012000 s: AttributeError: " + BUG in log, log
         assert "commanding the safe command (hold) until ~/resume" in log, log
 
-        answer = call(arm, "resume")
+        answer = call_trigger(arm, "resume")
         assert answer.success and "was: stopped by tick_error" in answer.message, answer.message
         assert arm.wait_for_status(lambda s: s.get("envelope") == "running")
         for k in (5, 6):  # computed again, from where the arm is
             cmd = arm.tick(k * PERIOD_NS, *state[k])
-            assert np.abs(np.array(cmd) - hold(*state[k])).max() > 0.5, cmd
+            assert np.abs(np.array(cmd) - hold_command(*state[k])).max() > 0.5, cmd
         target(0.3, 0.1)
         arm.tick(7 * PERIOD_NS, *state[7])
         cmd = arm.tick(SECOND, *state[8])  # the same error again: latched again
-        np.testing.assert_allclose(cmd, hold(*state[8]), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(cmd, hold_command(*state[8]), rtol=0, atol=1e-9)
         assert arm.wait_for_status(lambda s: s.get("stopped_at_ns") == str(SECOND))
         assert arm.status()["stopped_by"] == "tick_error"
         assert ctl.poll() is None and nodes.log_text(ctl).count("Traceback") == 2

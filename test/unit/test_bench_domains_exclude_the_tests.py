@@ -2,7 +2,8 @@
 
 import pytest
 
-from bench import domains, procs
+from bench import procs
+from ddarm_idic.ros import domain_locks as domains
 
 
 @pytest.fixture

@@ -8,10 +8,9 @@ caught."""
 import numpy as np
 import pytest
 from rclpy.executors import ExternalShutdownException
-from test_runtime_scheduler_tick_error_latches_the_safe_command import (
-    DAMPING, hold, state_at, tick, tracebacks)
 
 from scheduler_port import PERIOD_NS, make
+from tick_error_cases import DAMPING, hold, state_at, tick, tracebacks
 
 BUG = "planted: 'NoneType' object has no attribute 'header'"
 

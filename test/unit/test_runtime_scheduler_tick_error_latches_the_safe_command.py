@@ -7,20 +7,12 @@ type and message; one error line has the traceback (a repeat while stopped: no s
 re-publication of the failed tick is answered with the cached safe command."""
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
-from scheduler_port import DQ0, PERIOD_NS, Q0, make
+from scheduler_port import PERIOD_NS, make
+from tick_error_cases import DAMPING, hold, state_at, tick, tracebacks
 
-DAMPING = np.array([10.0, 5.0, 1.0])
 BUG = "planted: 'NoneType' object has no attribute 'position'"
-
-
-def hold(arm, q, dq):
-    """The hold safe command, written out: gravity compensation and joint damping."""
-    tau = pin.computeGeneralizedGravity(arm.model, arm.model.createData(), q) - DAMPING * dq
-    assert np.all(np.abs(tau) < arm.effort_limits)  # not clipped: the formula is all of it
-    return tau
 
 
 class Planted:
@@ -34,30 +26,6 @@ class Planted:
         if self.broken:
             raise AttributeError(BUG)
         return self.tick(*args, **kwargs)
-
-
-def state_at(k):
-    return Q0 + 0.01 * k * np.array([1.0, -0.5, 0.2]), DQ0 * (1.0 - 0.05 * k)
-
-
-def tick(scheduler, port, mode, k):
-    """The tick of state k (stamp k periods) in ``mode``; its command (stamp, values)."""
-    q, dq = state_at(k)
-    count = len(port.commands)
-    if mode == "timer":
-        port.clock_ns = k * PERIOD_NS
-        port.states = [port.state(k * PERIOD_NS - 1000, q, dq)]
-        scheduler.on_timer()
-    else:
-        scheduler.on_state(port.state(k * PERIOD_NS, q, dq))
-    assert len(port.commands) == count + 1, f"tick {k}: one command"
-    stamp, command = port.commands[-1]
-    assert stamp == k * PERIOD_NS
-    return np.array(command)
-
-
-def tracebacks(logger):
-    return [t for level, t in logger.lines if level == "error" and "Traceback" in t]
 
 
 @pytest.mark.parametrize("mode", ["lockstep", "realtime", "timer"])
