@@ -296,3 +296,21 @@ def call_trigger(arm, name):
     future = client.call_async(Trigger.Request())
     assert arm.spin_until(future.done, 10.0), name
     return future.result()
+
+
+def start_planted_hold_controller(nodes, env, tmp_path, stand_in):
+    """The controller (lockstep, hold safe command on the GRAVITY/DAMPING arm, no force
+    feedback) with ``stand_in`` planted (:func:`plant_stand_in`): its process."""
+    plant_stand_in(nodes, env, tmp_path, stand_in)
+    return nodes.start("idic_controller", "-p", "use_force_feedback:=false", "-p",
+                       f"gravity:={GRAVITY}", "-p", "safe_command:=hold", "-p",
+                       f"hold_damping:={DAMPING.tolist()}")
+
+
+def ticks_then_stream(arm, target, state):
+    """Ticks 0 and 1 on the hold, a target (0.3, 0.1), tick 2 driven by the stream."""
+    for k in range(2):
+        arm.tick(k * PERIOD_NS, *state[k])
+    target(0.3, 0.1)
+    arm.tick(2 * PERIOD_NS, *state[2])
+    assert arm.wait_for_status(lambda s: s.get("source") == "target_pose")

@@ -9,8 +9,9 @@ latches again; the controller still stops cleanly (exit 0)."""
 
 import numpy as np
 
-from test_controller_harness import (DAMPING, DQ0, GRAVITY, PERIOD_NS, Q0, FakeArm, call_trigger,
-                                     hold_command, plant_stand_in, pose_sender)
+from test_controller_harness import (DQ0, PERIOD_NS, Q0, FakeArm, call_trigger, hold_command,
+                                     pose_sender, start_planted_hold_controller,
+                                     ticks_then_stream)
 
 FIRST, SECOND = 3 * PERIOD_NS, 8 * PERIOD_NS  # the planted stamps
 BUG = "planted: 'float' object has no attribute 'is_integer'"
@@ -31,21 +32,14 @@ target_stream.TargetStream.sample = sample
 
 
 def test_a_tick_that_raises_gets_the_safe_command_and_the_node_lives_on(nodes, ros_env, tmp_path):
-    plant_stand_in(nodes, ros_env, tmp_path, STAND_IN)
-    ctl = nodes.start("idic_controller", "-p", "use_force_feedback:=false", "-p",
-                      f"gravity:={GRAVITY}", "-p", "safe_command:=hold", "-p",
-                      f"hold_damping:={DAMPING.tolist()}")
+    ctl = start_planted_hold_controller(nodes, ros_env, tmp_path, STAND_IN)
     arm = FakeArm(ros_env)
     target = pose_sender(arm)
 
     try:
         arm.wait_for_controller()
         state = [(Q0 + 0.01 * k, DQ0 * (1.0 - 0.1 * k)) for k in range(12)]
-        for k in range(2):
-            arm.tick(k * PERIOD_NS, *state[k])
-        target(0.3, 0.1)
-        arm.tick(2 * PERIOD_NS, *state[2])  # the stream drives from this tick
-        assert arm.wait_for_status(lambda s: s.get("source") == "target_pose")
+        ticks_then_stream(arm, target, state)  # the stream drives from tick 2
         cmd = arm.tick(FIRST, *state[3])  # it raises
         np.testing.assert_allclose(cmd, hold_command(*state[3]), rtol=0, atol=1e-9)
         assert arm.wait_for_status(lambda s: s.get("envelope") == "stopped")
