@@ -107,6 +107,7 @@ class FakeArmDriver(Node):
         self.wrench.header.frame_id = self.wrench_frame
         self.cycles = self.late_cycles = self.commands = self.rejected = 0
         self.max_late = 0.0
+        self.max_late_at = 0.0  # s since the loop's start
         self.peak_force = 0.0
         self.get_logger().info(
             f"fake ros2_control arm: {self.rate:g} Hz loop, {v['integration_rate']:g} Hz physics, "
@@ -174,7 +175,8 @@ class FakeArmDriver(Node):
             late = now - next_cycle
             if late > period:
                 self.late_cycles += 1
-            self.max_late = max(self.max_late, late)
+            if late > self.max_late:
+                self.max_late, self.max_late_at = late, next_cycle - mono0
             now_ns = sys0 + int((now - mono0) * 1e9)
             # read(): the arm has moved on to now under the torque last written
             steps = min((now_ns - phys_ns) // dt_ns, int(MAX_CATCH_UP / self.dt))
@@ -192,7 +194,8 @@ class FakeArmDriver(Node):
         return (f"summary cycles={self.cycles} late_cycles={self.late_cycles} "
                 f"max_late_s={self.max_late:.6f} "
                 f"commands={self.commands} rejected_commands={self.rejected} "
-                f"peak_contact_force_N={self.peak_force:.6g}")
+                f"peak_contact_force_N={self.peak_force:.6g} "
+                f"max_late_at_s={self.max_late_at:.3f}")
 
 
 @stops_on_sigint

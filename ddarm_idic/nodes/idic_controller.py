@@ -42,6 +42,7 @@ from ddarm_idic.ros.qos import COMMAND_WRITER_QOS, RECORD_QOS
 from ddarm_idic.ros.rclpy_internal import TakeOnlySubscription
 from ddarm_idic.ros.safety_services import attach_safety
 from ddarm_idic.runtime.memory_lock import describe_locked, lock_memory
+from ddarm_idic.runtime.safety_latch import describe_error
 from ddarm_idic.ros.target_inputs import TARGET_QOS, TargetInputs
 from ddarm_idic.runtime.controller_runtime import ControllerRuntime, LawUnavailable
 from ddarm_idic.runtime.gain_staging import GainStaging
@@ -263,8 +264,10 @@ class IdicControllerNode(ManagedNode):
             own(self.destroy_subscription, self.create_subscription(
                 msg_type, topic, self._guarded(callback), TARGET_QOS))
         own(self.destroy_service,
-            self.create_service(Trigger, "~/zero_ft_sensor", self._on_zero_ft_sensor))
-        attach_safety(self, own, scheduler)  # ~/stop, ~/resume, limits_read_only (safety.md)
+            self.create_service(Trigger, "~/zero_ft_sensor",
+                                self._guarded(self._on_zero_ft_sensor, service=True)))
+        # ~/stop, ~/resume, limits_read_only (safety.md)
+        attach_safety(self, own, scheduler, self._guarded)
 
         def pub(msg_type, topic, qos):
             return own(self.destroy_publisher, self.create_publisher(msg_type, topic, qos))
@@ -302,32 +305,43 @@ class IdicControllerNode(ManagedNode):
             own(self.destroy_timer, self.create_timer(
                 self.period_ns * 1e-9, self._guarded(scheduler.on_timer)))
 
-    def _guarded(self, callback):
+    def _guarded(self, callback, service=False, name=None):
         """``callback``, quiet when the context is shut down while it runs (an external
         shutdown): the rcl context turns invalid before rclpy's ``ok()`` says so.  A call of a
         configuration that cleanup, shutdown or error processing released (the executor had it
         queued: its readers are gone) is dropped.  Any other exception is a latched stop
         (``callback_error``, docs/safety.md): the node goes on, the safe command from the next
-        tick; only if that fails too does the exception end the node."""
+        tick; only if that fails too does the exception end the node.  A ``service``'s callback
+        (request, response) always answers: success false and the reason when it was dropped
+        or raised."""
         configuration = self.scheduler
-        name = getattr(callback, "__name__", "a").lstrip("_")
+        name = name or getattr(callback, "__name__", "a").lstrip("_")
+
+        def refused(args, message):
+            if not service:
+                return None
+            response = args[1]
+            response.success, response.message = False, message
+            return response
 
         def run(*args):
             if not self.context.ok() or self.scheduler is not configuration:
-                return
+                return refused(args, "not configured")
             try:
-                callback(*args)
+                return callback(*args)
             except KeyboardInterrupt:
-                return  # the context is shutting down: the spin loop ends by itself
+                return refused(args, "shutting down")  # the spin loop ends by itself
             except Exception as exc:
                 text = str(exc)
                 if (not self.context.ok() or "context is invalid" in text
                         or "destruction was requested" in text):
-                    return
+                    return refused(args, "shutting down")
                 try:
                     configuration.callback_failed(name, exc)
                 except Exception:
                     raise exc from None
+                return refused(args, f"failed: {describe_error(exc)}; stopped by callback_error, "
+                                     "the safe command until ~/resume")
         return run
 
     # ------------------------------------------------------------------ inputs

@@ -41,9 +41,11 @@ class LimitsLock:
         self.node.remove_on_set_parameters_callback(self._on_set)
 
 
-def attach_safety(node, own, scheduler):
+def attach_safety(node, own, scheduler, guard):
     """~/stop and ~/resume of ``scheduler``'s configuration, and the lock of the limits (each
-    registered with ``own``: released at cleanup)."""
+    registered with ``own``: released at cleanup).  ``guard(callback, service=True, name=...)``
+    wraps each service's callback (the node's: an exception answers success false and latches
+    the callback_error stop)."""
 
     def service(spec, call):
         def answer(request, response):
@@ -52,7 +54,8 @@ def attach_safety(node, own, scheduler):
             else:
                 response.success, response.message = call()
             return response
-        own(node.destroy_service, node.create_service(Trigger, spec.name, answer))
+        own(node.destroy_service, node.create_service(
+            Trigger, spec.name, guard(answer, service=True, name=call.__name__)))
 
     service(T.STOP, scheduler.stop_request)
     service(T.RESUME, scheduler.resume_request)

@@ -36,31 +36,29 @@ class TargetInputs:
 
     def on_pose(self, msg):
         frame, position, quaternion = pose_target(msg)
-        source = self.rt.source
-        before = source.pending or source.source
-        why = source.offer_pose(frame, position, quaternion)
-        if why:
-            self.rt.log(_kind("target_pose", why), "warn",
-                        f"rejected ~/target_pose: {why}; keeping the previous target")
-        elif before != "target_pose":
-            self.rt.logger.info(
-                f"~/target_pose: position {np.round(position, 6).tolist()} m, orientation "
-                f"{np.round(quaternion, 6).tolist()}; it drives from the next tick "
-                f"(was {before})")
+        self._offer("target_pose", self.rt.source.offer_pose, frame,
+                    ("position", position, "m"), ("orientation", quaternion, ""))
 
     def on_twist(self, msg):
         frame, linear, angular = twist_target(msg)
+        self._offer("target_twist", self.rt.source.offer_twist, frame,
+                    ("linear", linear, "m/s"), ("angular", angular, "rad/s"))
+
+    def _offer(self, topic, offer, frame, *parts):
+        """``offer(frame, *values)`` of a target on ``~/topic``: a rejection logged (throttled
+        per kind), a target that takes over from another source announced once; ``parts``:
+        (name, value, unit) for the announcement."""
         source = self.rt.source
         before = source.pending or source.source
-        why = source.offer_twist(frame, linear, angular)
+        why = offer(frame, *(value for _, value, _ in parts))
         if why:
-            self.rt.log(_kind("target_twist", why), "warn",
-                        f"rejected ~/target_twist: {why}; keeping the previous target")
-        elif before != "target_twist":
-            self.rt.logger.info(
-                f"~/target_twist: linear {np.round(linear, 6).tolist()} m/s, angular "
-                f"{np.round(angular, 6).tolist()} rad/s; it drives from the next tick "
-                f"(was {before})")
+            self.rt.log(_kind(topic, why), "warn",
+                        f"rejected ~/{topic}: {why}; keeping the previous target")
+        elif before != topic:
+            described = ", ".join(f"{name} {np.round(value, 6).tolist()} {unit}".rstrip()
+                                  for name, value, unit in parts)
+            self.rt.logger.info(f"~/{topic}: {described}; it drives from the next tick "
+                                f"(was {before})")
 
     def on_wrench(self, msg):
         frame, force, torque, _ = wrench_reading(msg)

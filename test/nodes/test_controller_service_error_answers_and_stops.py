@@ -1,0 +1,62 @@
+"""A service callback that raises inside the node (lockstep, a fake arm playing the simulator):
+a stand-in ``sitecustomize`` on the controller's PYTHONPATH (test-only) makes the wrench
+intake's ``bias_from_recent`` raise, so ``~/zero_ft_sensor``'s callback fails. Before the guard
+covered the services, the exception ended the node's spin (the driver kept the last command)
+and the caller got no answer. Now: the call is answered (success false, the error named), the
+status says stopped by callback_error naming on_zero_ft_sensor, the next ticks' commands are the
+safe command (hold: g(q) - D q', computed here from Pinocchio), ~/resume answers and computes
+commands again, the controller stops cleanly (exit 0)."""
+
+import numpy as np
+
+from test_controller_harness import (DQ0, PERIOD_NS, Q0, FakeArm, call_trigger, hold_command,
+                                     start_planted_hold_controller)
+
+BUG = "planted: the recent wrenches are gone"
+STAND_IN = f"""# test stand-in (test_controller_service_error_answers_and_stops.py)
+from ddarm_idic.runtime import wrench_intake
+
+
+def bias_from_recent(self):
+    raise RuntimeError({BUG!r})
+
+
+wrench_intake.WrenchIntake.bias_from_recent = bias_from_recent
+"""
+
+
+def test_a_service_that_raises_answers_false_and_latches_the_safe_command(
+        nodes, ros_env, tmp_path):
+    ctl = start_planted_hold_controller(nodes, ros_env, tmp_path, STAND_IN)
+    arm = FakeArm(ros_env)
+    try:
+        arm.wait_for_controller()
+        state = [(Q0 + 0.01 * k, DQ0 * (1.0 - 0.1 * k)) for k in range(8)]
+        for k in range(3):
+            arm.tick(k * PERIOD_NS, *state[k])
+        answer = call_trigger(arm, "zero_ft_sensor")
+        assert not answer.success, answer
+        assert f"failed: RuntimeError: {BUG}; stopped by callback_error" in answer.message, answer
+        assert arm.wait_for_status(lambda s: s.get("envelope") == "stopped")
+        status = arm.status()
+        assert status["stopped_by"] == "callback_error", status
+        assert status["stopped_at_ns"] == str(2 * PERIOD_NS), status  # the last tick
+        assert ctl.poll() is None, nodes.log_text(ctl)
+        for k in (3, 4):  # the safe command from the next tick, latched
+            cmd = arm.tick(k * PERIOD_NS, *state[k])
+            np.testing.assert_allclose(cmd, hold_command(*state[k]), rtol=0, atol=1e-9)
+        log = nodes.log_text(ctl)
+        assert log.count("Traceback") == 1, log
+        assert (f"stopped by callback_error at 0.008000 s: on_zero_ft_sensor: RuntimeError: {BUG}"
+                in log), log
+
+        answer = call_trigger(arm, "resume")
+        assert answer.success and "was: stopped by callback_error" in answer.message, answer
+        assert arm.wait_for_status(lambda s: s.get("envelope") == "running")
+        for k in (5, 6):  # computed again
+            cmd = arm.tick(k * PERIOD_NS, *state[k])
+            assert np.abs(np.array(cmd) - hold_command(*state[k])).max() > 0.5, cmd
+        assert ctl.poll() is None
+    finally:
+        arm.close()
+    assert nodes.stop(ctl) == 0, nodes.log_text(ctl)
