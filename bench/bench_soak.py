@@ -46,7 +46,8 @@ SLOW_TICK_RE = re.compile(r"tick at ([\d.]+) s took ([\d.]+) ms")
 GC_PAUSE_RE = re.compile(r"\[WARN\] \[(\d+\.\d+)\] \[idic_controller\]: a garbage collection "
                          r"\(generation (\d+)\) paused the controller ([\d.]+) ms")
 SUMMARY_RE = re.compile(r"summary cycles=(\d+) late_cycles=(\d+) max_late_s=([\d.]+) "
-                        r"commands=(\d+) rejected_commands=(\d+) peak_contact_force_N=(\S+)")
+                        r"commands=(\d+) rejected_commands=(\d+) peak_contact_force_N=(\S+)"
+                        r"(?: max_late_at_s=([\d.]+))?")
 
 
 def target(t_s: float):
@@ -550,7 +551,10 @@ def summarize(args, minutes, rss_start, rss_end, stale_ns, silences, all_gaps, d
                                               "max": float(own.group(3))} if own else None),
         },
         "driver_exit": ({"cycles": int(drv.group(1)), "late_cycles": int(drv.group(2)),
-                         "max_late_s": float(drv.group(3)), "commands": int(drv.group(4)),
+                         "max_late_s": float(drv.group(3)),
+                         # s after the driver's loop started (the measured minutes start later)
+                         "max_late_at_s": float(drv.group(7)) if drv.group(7) else None,
+                         "commands": int(drv.group(4)),
                          "peak_contact_force_N": float(drv.group(6))} if drv else None),
         "exit_codes": codes,
         "tracebacks": "Traceback" in ctl + logs.get("driver", ""),
