@@ -39,6 +39,8 @@ class TopicRecord:
     #: a MessageFeed (bag/step_feed.py) when the recorder's own process hands the topic over
     #: (in-process recording): no subscription, nothing to lose, one publisher
     feed: object = None
+    #: a publisher of the topic was in the graph while recording (a feed is one)
+    publisher_seen: bool = False
 
     def summary(self, published=()) -> dict:
         """The topic's counts; ``published``: the message counts its publishers reported (a
@@ -78,6 +80,11 @@ def recording_summary(bag, storage, history, queue_depth, records: dict, busy: f
         "queue_depth": queue_depth,
         "topics": topics,
         "not_recorded": sorted(n for n, r in records.items() if not r or not r.received),
+        # of those, the topics no publisher offered while recording (a planar task's
+        # /idic/orientation_error): nothing was there to lose
+        "no_publisher": sorted(n for n, r in records.items()
+                               if r is None or (r and not r.received and not r.publisher_seen
+                                                and r.feed is None)),
         "received": sum(t["received"] for t in topics.values()),
         "written": sum(t["written"] for t in topics.values()),
         "lost": sum(t["lost"] for t in topics.values()),
@@ -111,8 +118,13 @@ def summary_text(verb: str, summary: dict) -> tuple[str, str | None]:
             + (f", {t['after_last']} published after the last recorded one (of "
                f"{t['published']} its publishers reported)" if t.get("after_last") else "")
             + (" (in-process)" if t.get("in_process") else ""))
-    if summary["not_recorded"]:
-        lines.append(f"  no messages: {', '.join(summary['not_recorded'])}")
+    unpublished = set(summary.get("no_publisher", ()))
+    silent = [n for n in summary["not_recorded"] if n not in unpublished]
+    if silent:
+        lines.append(f"  no messages: {', '.join(silent)}")
+    if unpublished:
+        lines.append(f"  not published (no publisher while recording): "
+                     f"{', '.join(sorted(unpublished))}")
     if summary["busy_seconds"] > 0:
         lines.append(f"  {summary['written'] / summary['busy_seconds']:.0f} msgs/s while busy "
                      f"({summary['busy_seconds']:.2f} s taking and writing in "

@@ -245,6 +245,8 @@ class BagRecorder(Node):
                     f"{'transient local' if transient else 'volatile'}; subscribing to match them")
                 self._subscribe(name, record.msgtype, reliable and record.reliable,
                                 transient and record.transient_local)
+            if self.topics.get(name):
+                self.topics[name].publisher_seen = True
 
     def _connection(self, record: TopicRecord):
         """Bag connection of ``record``, created on its first message with the offered QoS."""
@@ -316,6 +318,12 @@ class BagRecorder(Node):
             self._on_counts(taken[0])
 
     def summary(self) -> dict:
+        for name, record in self.topics.items():  # a publisher since the last discovery pass
+            if record and not record.received and not record.publisher_seen:
+                try:
+                    record.publisher_seen = self.count_publishers(name) > 0
+                except Exception:  # the context is shutting down: the graph is gone
+                    pass
         reports = dict(self.reports)
         if self._counts is not None:
             name, counts = self._counts()
