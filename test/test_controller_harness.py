@@ -314,3 +314,33 @@ def ticks_then_stream(arm, target, state):
     target(0.3, 0.1)
     arm.tick(2 * PERIOD_NS, *state[2])
     assert arm.wait_for_status(lambda s: s.get("source") == "target_pose")
+
+
+def assert_latched_callback_error(nodes, ctl, arm, state, message):
+    """After a planted callback failure with ticks 0-2 of ``state`` run: the status says
+    stopped by callback_error at the last tick (2), the process lives, ticks 3 and 4 get the
+    hold's safe command, the log has one traceback and the stop line ending in ``message``
+    (``callback: Error: text``)."""
+    assert arm.wait_for_status(lambda s: s.get("envelope") == "stopped")
+    status = arm.status()
+    assert status["stopped_by"] == "callback_error", status
+    assert status["stopped_at_ns"] == str(2 * PERIOD_NS), status  # the last tick
+    assert ctl.poll() is None, nodes.log_text(ctl)
+    for k in (3, 4):  # the safe command from the next tick, latched
+        cmd = arm.tick(k * PERIOD_NS, *state[k])
+        np.testing.assert_allclose(cmd, hold_command(*state[k]), rtol=0, atol=1e-9)
+    log = nodes.log_text(ctl)
+    assert log.count("Traceback") == 1, log
+    assert f"stopped by callback_error at 0.008000 s: {message}" in log, log
+
+
+def assert_resume_computes_again(ctl, arm, state):
+    """~/resume after a callback_error stop: answered, running, ticks 5 and 6 computed again
+    (not the hold's safe command), the process alive."""
+    answer = call_trigger(arm, "resume")
+    assert answer.success and "was: stopped by callback_error" in answer.message, answer
+    assert arm.wait_for_status(lambda s: s.get("envelope") == "running")
+    for k in (5, 6):
+        cmd = arm.tick(k * PERIOD_NS, *state[k])
+        assert np.abs(np.array(cmd) - hold_command(*state[k])).max() > 0.5, cmd
+    assert ctl.poll() is None

@@ -7,11 +7,9 @@ traceback, the next ticks' commands are the safe command (hold: g(q) - D q', com
 Pinocchio), the process lives on; ~/resume computes commands again; the controller still stops
 cleanly (exit 0)."""
 
-import numpy as np
-
-from test_controller_harness import (DQ0, PERIOD_NS, Q0, FakeArm, call_trigger, hold_command,
-                                     pose_sender, start_planted_hold_controller,
-                                     ticks_then_stream)
+from test_controller_harness import (DQ0, Q0, FakeArm, assert_latched_callback_error,
+                                     assert_resume_computes_again, pose_sender,
+                                     start_planted_hold_controller, ticks_then_stream)
 
 PLANTED_X = 0.123  # the target whose callback raises
 BUG = "planted: 'NoneType' object has no attribute 'frame_id'"
@@ -42,26 +40,10 @@ def test_a_callback_that_raises_stops_with_the_safe_command_and_the_node_lives_o
         state = [(Q0 + 0.01 * k, DQ0 * (1.0 - 0.1 * k)) for k in range(8)]
         ticks_then_stream(arm, target, state)  # the stream drives from tick 2
         target(PLANTED_X, 0.1)  # its callback raises
-        assert arm.wait_for_status(lambda s: s.get("envelope") == "stopped")
-        status = arm.status()
-        assert status["stopped_by"] == "callback_error", status
-        assert status["stopped_at_ns"] == str(2 * PERIOD_NS), status  # the last tick
-        assert ctl.poll() is None, nodes.log_text(ctl)
-        for k in (3, 4):  # the safe command from the next tick, latched
-            cmd = arm.tick(k * PERIOD_NS, *state[k])
-            np.testing.assert_allclose(cmd, hold_command(*state[k]), rtol=0, atol=1e-9)
-        log = nodes.log_text(ctl)
-        assert log.count("Traceback") == 1, log
-        assert f"stopped by callback_error at 0.008000 s: on_pose: AttributeError: {BUG}" in log
-        assert "the safe command (hold) from the next tick until ~/resume" in log, log
-
-        answer = call_trigger(arm, "resume")
-        assert answer.success and "was: stopped by callback_error" in answer.message, answer
-        assert arm.wait_for_status(lambda s: s.get("envelope") == "running")
-        for k in (5, 6):  # computed again, from where the arm is
-            cmd = arm.tick(k * PERIOD_NS, *state[k])
-            assert np.abs(np.array(cmd) - hold_command(*state[k])).max() > 0.5, cmd
-        assert ctl.poll() is None
+        assert_latched_callback_error(nodes, ctl, arm, state,
+                                      f"on_pose: AttributeError: {BUG}")
+        assert "the safe command (hold) from the next tick until ~/resume" in nodes.log_text(ctl)
+        assert_resume_computes_again(ctl, arm, state)  # computed again, from where the arm is
     finally:
         arm.close()
     assert nodes.stop(ctl) == 0, nodes.log_text(ctl)

@@ -7,9 +7,8 @@ status says stopped by callback_error naming on_zero_ft_sensor, the next ticks' 
 safe command (hold: g(q) - D q', computed here from Pinocchio), ~/resume answers and computes
 commands again, the controller stops cleanly (exit 0)."""
 
-import numpy as np
-
-from test_controller_harness import (DQ0, PERIOD_NS, Q0, FakeArm, call_trigger, hold_command,
+from test_controller_harness import (DQ0, PERIOD_NS, Q0, FakeArm, assert_latched_callback_error,
+                                     assert_resume_computes_again, call_trigger,
                                      start_planted_hold_controller)
 
 BUG = "planted: the recent wrenches are gone"
@@ -37,26 +36,9 @@ def test_a_service_that_raises_answers_false_and_latches_the_safe_command(
         answer = call_trigger(arm, "zero_ft_sensor")
         assert not answer.success, answer
         assert f"failed: RuntimeError: {BUG}; stopped by callback_error" in answer.message, answer
-        assert arm.wait_for_status(lambda s: s.get("envelope") == "stopped")
-        status = arm.status()
-        assert status["stopped_by"] == "callback_error", status
-        assert status["stopped_at_ns"] == str(2 * PERIOD_NS), status  # the last tick
-        assert ctl.poll() is None, nodes.log_text(ctl)
-        for k in (3, 4):  # the safe command from the next tick, latched
-            cmd = arm.tick(k * PERIOD_NS, *state[k])
-            np.testing.assert_allclose(cmd, hold_command(*state[k]), rtol=0, atol=1e-9)
-        log = nodes.log_text(ctl)
-        assert log.count("Traceback") == 1, log
-        assert (f"stopped by callback_error at 0.008000 s: on_zero_ft_sensor: RuntimeError: {BUG}"
-                in log), log
-
-        answer = call_trigger(arm, "resume")
-        assert answer.success and "was: stopped by callback_error" in answer.message, answer
-        assert arm.wait_for_status(lambda s: s.get("envelope") == "running")
-        for k in (5, 6):  # computed again
-            cmd = arm.tick(k * PERIOD_NS, *state[k])
-            assert np.abs(np.array(cmd) - hold_command(*state[k])).max() > 0.5, cmd
-        assert ctl.poll() is None
+        assert_latched_callback_error(nodes, ctl, arm, state,
+                                      f"on_zero_ft_sensor: RuntimeError: {BUG}")
+        assert_resume_computes_again(ctl, arm, state)
     finally:
         arm.close()
     assert nodes.stop(ctl) == 0, nodes.log_text(ctl)
