@@ -48,11 +48,8 @@ def attach_safety(node, own, scheduler, guard):
     the callback_error stop)."""
 
     def service(spec, call):
-        def answer(request, response):
-            if node.scheduler is not scheduler:  # queued before a cleanup released it
-                response.success, response.message = False, "not configured"
-            else:
-                response.success, response.message = call()
+        def answer(request, response):  # the guard answers a call queued before a cleanup
+            response.success, response.message = call()
             return response
         own(node.destroy_service, node.create_service(
             Trigger, spec.name, guard(answer, service=True, name=call.__name__)))
