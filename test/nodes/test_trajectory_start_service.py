@@ -20,8 +20,14 @@ def test_start_service_restamps_the_reference(nodes, ros_env):
     with RosPeer(ros_env) as peer:
         received = []
         peer.node.create_subscription(MultiDOFJointTrajectory, "/idic/reference", received.append, LATCHED)
-        response = peer.call(Trigger, "/trajectory/start", Trigger.Request())
-        assert response is not None and not response.success
+        # the node up first (its service is created before this line): then a call that gets
+        # no answer (a response sent before DDS matched the client's reader is lost) is asked
+        # again; this refusal changes nothing, so asking twice is harmless
+        assert wait_until(lambda: "waiting for /clock" in nodes.log_text(traj), timeout=60.0), \
+            nodes.log_text(traj)
+        response = wait_until(
+            lambda: peer.call(Trigger, "/trajectory/start", Trigger.Request()), timeout=30.0)
+        assert response and not response.success, (response, nodes.log_text(traj))
         assert "no /clock" in response.message
 
         clock = peer.node.create_publisher(Clock, "/clock", 10)
@@ -42,7 +48,7 @@ def test_start_service_restamps_the_reference(nodes, ros_env):
         def restarted():
             clock.publish(msg)
             r = peer.call(Trigger, "/trajectory/start", Trigger.Request())
-            return r if r.success and "20.35" in r.message else None
+            return r if r is not None and r.success and "20.35" in r.message else None
         response = wait_until(restarted, timeout=10.0)
         assert response, nodes.log_text(traj)
         assert wait_until(lambda: stamp(received[-1]) == 20_350_000_000, timeout=10.0)

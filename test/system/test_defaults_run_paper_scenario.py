@@ -116,7 +116,13 @@ def test_nodes_with_their_defaults_run_the_paper_scenario(nodes, ros_env):
     counted = [t for t in stamps if path_start + int(COUNTED_FROM_S * NS) <= t <= path_start + int(MOVING_S * NS)]
     assert len(counted) >= 0.95 * (MOVING_S - COUNTED_FROM_S) * 250, (len(counted), stamps[:3])
     if join:  # no jump: while joining, the target starts at the arm and approaches the path
-        joining = [e for t, e in ticks if joined_at <= t <= min(followed_from, path_start + int(FREE_S * NS))]
+        # over the join in free motion; a path first used after the free window (discovery
+        # brought it that late) is joined toward the wall: its first 10 ticks then, before the
+        # target, starting at the arm at rest, can reach it
+        free_end = min(followed_from, path_start + int(FREE_S * NS))
+        if free_end <= joined_at:
+            free_end = joined_at + 10 * (NS // 250)
+        joining = [e for t, e in ticks if joined_at <= t <= free_end]
         assert max(joining) < max(2e-3, 0.25 * float(distance_mm) * 1e-3), (max(joining), distance_mm)
     # the circle is tracked: the path moves 33 cm along the arc in this time, |e| stays below 0.1 mm
     # (the paper scenario's 0.013 mm; a controller holding still would be centimetres off)
