@@ -20,7 +20,11 @@ driver period after the state it answers; the paper's gains diverge with a whole
   reached the controller;
 * :data:`OK` otherwise (after :data:`TOO_SLOW`: at most :data:`RESUME_FRACTION` of the limit, so a
   driver whose rate wanders about the limit does not toggle the arm between control and the
-  safe command at every window); :data:`UNCHECKED` with ``max_driver_period`` 0.
+  safe command at every window, and that for :data:`RESUME_JUDGMENTS` judgments in a row: a
+  driver that ran late and caught its cycles up back to back sent a burst of states stamped
+  close together, which reads fast while it is among the recent windows; a 250 Hz
+  fake_arm_driver stalled 0.33 s sent some 80 such, read as 387 Hz, and got commands);
+  :data:`UNCHECKED` with ``max_driver_period`` 0.
 
 :meth:`DriverRateCheck.judge` returns the verdict; :meth:`DriverRateCheck.reason` the text for
 the status and the log: the measured period and rate, the delay a command waits, the limit.
@@ -42,8 +46,11 @@ VERDICTS = (MEASURING, OK, TOO_SLOW, UNCHECKED)
 MIN_WINDOWS = 2
 #: ... and distinct states (a stamp's jitter is then within 1/8 of the span).
 MIN_STATES = 8
-#: After TOO_SLOW, commanding again needs the period within this fraction of the limit.
+#: After TOO_SLOW, commanding again needs the period within this fraction of the limit ...
 RESUME_FRACTION = 0.9
+#: ... at this many judgments (ticks) in a row: four times the windows a burst stays among
+#: (StatePeriod.WINDOWS, 8), 128 ms at 250 Hz.
+RESUME_JUDGMENTS = 32
 #: Recent arrival ages (state received minus its stamp) the reason reports the median of.
 AGES = 16
 #: An arrival age outside [0, this] (ns) is a clock offset, not a transport delay.
@@ -58,6 +65,7 @@ class DriverRateCheck:
         self.set_limit(max_period_s)
         self.verdict = MEASURING
         self._ages = collections.deque(maxlen=AGES)
+        self._within = 0  # judgments in a row within the resume limit while TOO_SLOW
 
     def set_limit(self, max_period_s: float):
         self.max_period_ns = int(round(float(max_period_s) * 1e9))
@@ -66,6 +74,7 @@ class DriverRateCheck:
         """A new activation: measure afresh."""
         self.verdict = MEASURING
         self._ages.clear()
+        self._within = 0
 
     def judge(self, period, age_ns=None) -> str:
         """The verdict after a window closed; ``period``: a StatePeriod, ``age_ns``: how long
@@ -78,9 +87,14 @@ class DriverRateCheck:
             self.verdict = MEASURING
         else:
             limit = self.max_period_ns
-            if self.verdict == TOO_SLOW:
-                limit = int(limit * RESUME_FRACTION)
-            self.verdict = TOO_SLOW if period.driver_period_ns > limit else OK
+            if self.verdict != TOO_SLOW:
+                self.verdict = TOO_SLOW if period.driver_period_ns > limit else OK
+            elif period.driver_period_ns > int(limit * RESUME_FRACTION):
+                self._within = 0
+            else:
+                self._within += 1
+                if self._within >= RESUME_JUDGMENTS:
+                    self.verdict, self._within = OK, 0
         return self.verdict
 
     def reason(self, period) -> str:

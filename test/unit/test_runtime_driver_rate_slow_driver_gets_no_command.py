@@ -7,6 +7,7 @@ A 1 kHz or 500 Hz driver gets its first command once 8 states over at least two 
 are measured.  max_driver_period 0 or sim time (a simulator) turn the check off."""
 
 from scheduler_port import PERIOD_NS, make
+from ddarm_idic.runtime.driver_rate import RESUME_JUDGMENTS
 
 MS = 1_000_000
 
@@ -41,8 +42,9 @@ def test_a_250_hz_driver_gets_no_command_and_the_reason():
     assert port.commands == []
     # back, with the limit raised at runtime (gains checked for this delay): it commands
     scheduler.rt.staging.stage({"max_driver_period": 0.005})
-    feed(scheduler, port, PERIOD_NS, 5, start=end)
-    assert len(port.commands) >= 3 and port.statuses[-1][2]["driver_rate"] == "ok"
+    # (after RESUME_JUDGMENTS ticks within it: a commanding again, as any after too_slow)
+    feed(scheduler, port, PERIOD_NS, RESUME_JUDGMENTS + 5, start=end)
+    assert 3 <= len(port.commands) <= 6 and port.statuses[-1][2]["driver_rate"] == "ok"
     assert port.statuses[-1][0] == "ok"
 
 

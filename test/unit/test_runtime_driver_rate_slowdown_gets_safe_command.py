@@ -2,14 +2,15 @@
 to 250 Hz gets the safe command at every tick once the period over the recent windows is above
 max_driver_period (never a torque of the controller's own after that), ~/status and the log say
 why; back at 1 kHz it is commanded again from where the arm is (a join, as after a stale input),
-but not while the period stays above 90 % of the limit (no toggling about the limit).
+but not while the period stays above 90 % of the limit (no toggling about the limit), and
+only once it has been within that for RESUME_JUDGMENTS ticks in a row.
 States this controller missed (a reader that lagged) lengthen the measured period, but a 1 kHz
 driver of whose states three in eight did not reach it is not taken for a slow one."""
 
 import numpy as np
 
 from scheduler_port import PERIOD_NS, Q0, make
-from ddarm_idic.runtime.driver_rate import DriverRateCheck
+from ddarm_idic.runtime.driver_rate import RESUME_JUDGMENTS, DriverRateCheck
 
 MS = 1_000_000
 SAFE = [0.0, 0.0, 0.0]  # safe_command zero_torque
@@ -41,9 +42,11 @@ def test_a_driver_that_slows_down_gets_the_safe_command_then_control_again():
     # 1 kHz again, the arm somewhere else: commanded again, joining from there
     moved = Q0 + np.array([0.05, -0.05, 0.02])
     resumed = len(port.commands)
-    feed(scheduler, port, range(200 * MS, 260 * MS, MS), q=moved)
+    feed(scheduler, port, range(200 * MS, 400 * MS, MS), q=moved)
     back = [c for _, c in port.commands[resumed:]]
     assert back[-1] != SAFE and port.statuses[-1][2]["driver_rate"] == "ok"
+    # not before the period has been within the limit for RESUME_JUDGMENTS ticks in a row
+    assert all(c == SAFE for c in back[:RESUME_JUDGMENTS]), back[:RESUME_JUDGMENTS]
     text = logger.text()
     again = text.index("<= max_driver_period 3.00 ms: commanding again")
     assert "holding the end-effector at" in text[again:]  # the target re-taken where the arm is
@@ -78,4 +81,9 @@ def test_commanding_again_needs_the_period_well_within_the_limit():
     assert check.judge(Measured(3_050_000)) == "too_slow"
     assert check.judge(Measured(2_950_000)) == "too_slow"  # above 90 % of it: not yet
     assert check.judge(Measured(2_750_000)) == "too_slow"
+    for _ in range(RESUME_JUDGMENTS - 1):  # within 90 %, but not yet for long enough
+        assert check.judge(Measured(2_700_000)) == "too_slow"
+    assert check.judge(Measured(2_750_000)) == "too_slow"  # the run broken: counted afresh
+    for _ in range(RESUME_JUDGMENTS - 1):
+        assert check.judge(Measured(2_700_000)) == "too_slow"
     assert check.judge(Measured(2_700_000)) == "ok"
