@@ -37,6 +37,8 @@ import collections
 
 import numpy as np
 
+from .state_intake import StatePeriod
+
 MEASURING = "measuring"
 OK = "ok"
 TOO_SLOW = "too_slow"
@@ -49,8 +51,8 @@ MIN_STATES = 8
 #: After TOO_SLOW, commanding again needs the period within this fraction of the limit ...
 RESUME_FRACTION = 0.9
 #: ... at this many judgments (ticks) in a row: four times the windows a burst stays among
-#: (StatePeriod.WINDOWS, 8), 128 ms at 250 Hz.
-RESUME_JUDGMENTS = 32
+#: (StatePeriod.WINDOWS, 8): 32, 128 ms at 250 Hz.
+RESUME_JUDGMENTS = 4 * StatePeriod.WINDOWS
 #: Recent arrival ages (state received minus its stamp) the reason reports the median of.
 AGES = 16
 #: An arrival age outside [0, this] (ns) is a clock offset, not a transport delay.
